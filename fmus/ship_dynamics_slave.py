@@ -1,0 +1,97 @@
+"""``ShipDynamics`` FMU: one ship's Nomoto yaw dynamics, rudder servo, PID autopilot, kinematics.
+
+The numerics are :class:`navgame.models.ship.NomotoShip`; this slave only maps FMI variables
+onto it. Every parameter is SI; ``nomoto_gain``/``nomoto_time_constant`` at their default 0 mean
+"scale the Mariner hull to ``speed``" (DESIGN.md §4).
+"""
+from __future__ import annotations
+
+import math
+
+from navgame.fmus.base import NavgameSlave
+from navgame.models.ship import (DEFAULT_RUDDER_LIMIT, DEFAULT_RUDDER_RATE_LIMIT, NomotoShip,
+                                 ShipParameters, ShipState, scaled_nomoto)
+from navgame.models.units import knots_to_mps
+
+PARAMETERS = (
+    # name, start, unit, description
+    ("speed", knots_to_mps(12.0), "m/s", "speed through water, constant (V)"),
+    ("initial_north", 0.0, "m", "initial north position in the local frame"),
+    ("initial_east", 0.0, "m", "initial east position in the local frame"),
+    ("initial_course", 0.0, "rad", "initial course/heading, clockwise from north"),
+    ("nomoto_gain", 0.0, "1/s", "Nomoto gain K; 0 = Mariner hull scaled to speed"),
+    ("nomoto_time_constant", 0.0, "s", "Nomoto time constant T; 0 = Mariner hull scaled to speed"),
+    ("rudder_limit", DEFAULT_RUDDER_LIMIT, "rad", "rudder angle limit"),
+    ("rudder_rate_limit", DEFAULT_RUDDER_RATE_LIMIT, "rad/s", "rudder rate limit"),
+    ("autopilot_natural_frequency", 0.06, "rad/s", "closed-loop natural frequency of the autopilot"),
+    ("autopilot_damping", 0.8, "1", "closed-loop relative damping of the autopilot"),
+    ("internal_step", 0.1, "s", "fixed internal integration step; communication steps are multiples"),
+)
+OUTPUTS = (
+    ("north", "m", "north position"),
+    ("east", "m", "east position"),
+    ("course", "rad", "course over ground in [0, 2 pi), clockwise from north"),
+    ("yaw_rate", "rad/s", "yaw rate r, positive to starboard"),
+    ("rudder_angle", "rad", "rudder angle delta, positive turns to starboard"),
+    ("speed_over_ground", "m/s", "speed over ground"),
+)
+
+
+class ShipDynamicsSlave(NavgameSlave):
+    """FMI 2.0 co-simulation slave of one ship (own ship or encountered object)."""
+
+    author = "navgame"
+    description = "Ship with first-order Nomoto yaw dynamics, rudder servo and PID course autopilot"
+    state_attributes = ("ship",)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.ship: NomotoShip | None = None
+        for name, start, unit, text in PARAMETERS:
+            self.declare(name, "parameter", start, unit=unit, description=text)
+        self.vr_course_order = self.declare("course_order", "input", 0.0, unit="rad",
+                                            description="ordered course for the autopilot")
+        self.output_vrs = [self.declare(name, "output", 0.0, unit=unit, description=text)
+                           for name, unit, text in OUTPUTS]
+
+    def ship_parameters(self) -> ShipParameters:
+        """The model parameters from the current FMU parameter values (validated)."""
+        v = {name: float(self.value(name)) for name, *_ in PARAMETERS}
+        for name, value in v.items():
+            if not math.isfinite(value):
+                raise ValueError(f"parameter {name} = {value!r} is not finite")
+        if v["speed"] < 0:
+            raise ValueError(f"parameter speed = {v['speed']!r} must be >= 0")
+        gain, time_constant = v["nomoto_gain"], v["nomoto_time_constant"]
+        if (gain == 0.0 or time_constant == 0.0) and v["speed"] > 0:
+            scaled_gain, scaled_time = scaled_nomoto(v["speed"])
+            gain = gain or scaled_gain
+            time_constant = time_constant or scaled_time
+        if v["speed"] == 0.0:
+            gain = gain or 1.0  # no yaw dynamics below steerage speed: placeholders only
+            time_constant = time_constant or 1.0
+        return ShipParameters(speed=v["speed"], nomoto_gain=gain, nomoto_time_constant=time_constant,
+                              rudder_limit=v["rudder_limit"], rudder_rate_limit=v["rudder_rate_limit"],
+                              autopilot_natural_frequency=v["autopilot_natural_frequency"],
+                              autopilot_damping=v["autopilot_damping"],
+                              internal_step=v["internal_step"])
+
+    def initialize_model(self) -> None:
+        params = self.ship_parameters()
+        state = ShipState(north=float(self.value("initial_north")),
+                          east=float(self.value("initial_east")),
+                          heading=float(self.value("initial_course")))
+        self.ship = NomotoShip(params, state)
+        self.publish()
+
+    def publish(self) -> None:
+        """Copy the model state to the output variables."""
+        s = self.ship.state
+        values = self._values
+        for vr, value in zip(self.output_vrs, (s.north, s.east, s.heading, s.yaw_rate,
+                                               s.rudder_angle, self.ship.params.speed)):
+            values[vr] = value
+
+    def step(self, current_time: float, step_size: float) -> None:
+        self.ship.advance(step_size, float(self._values[self.vr_course_order]))
+        self.publish()

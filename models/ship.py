@@ -1,0 +1,193 @@
+"""Ship manoeuvring model: first-order Nomoto yaw dynamics, rudder servo, planar kinematics.
+
+Equations (Nomoto 1957; Fossen, *Handbook of Marine Craft Hydrodynamics*, 2011, §7.2)::
+
+    T r' + r = K delta          yaw rate r, rudder angle delta
+    psi' = r                    heading psi, clockwise from north
+    n' = V cos(psi)             north position
+    e' = V sin(psi)             east position
+
+The rudder servo moves the rudder towards the (angle-limited) command at no more than the rate
+limit. Over one internal step ``h`` the rudder is held (zero-order hold) and the yaw equation is
+integrated exactly::
+
+    a = exp(-h/T)
+    r(t+h)   = K delta + (r - K delta) a
+    psi(t+h) = psi + K delta h + (r - K delta) T (1 - a)
+
+and the position with the mean heading of the step. Default parameters are Fossen's Mariner-class
+cargo ship (K = 0.185 1/s, T = 107.3 s at U = 7.72 m/s, L = 160.93 m), scaled to the ship's speed
+with the non-dimensional ``K' = K L/U``, ``T' = T U/L``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from .autopilot import AutopilotDesign, design_course_autopilot
+from .units import knots_to_mps, wrap_to_2pi, wrap_to_pi
+
+MARINER_GAIN = 0.185            # K, 1/s
+MARINER_TIME_CONSTANT = 107.3   # T, s
+MARINER_SPEED = 7.72            # U, m/s
+MARINER_LENGTH = 160.93         # L, m
+MARINER_GAIN_NONDIM = MARINER_GAIN * MARINER_LENGTH / MARINER_SPEED              # K' = K L / U
+MARINER_TIME_CONSTANT_NONDIM = MARINER_TIME_CONSTANT * MARINER_SPEED / MARINER_LENGTH  # T' = T U / L
+
+DEFAULT_RUDDER_LIMIT = math.radians(35.0)
+DEFAULT_RUDDER_RATE_LIMIT = math.radians(2.32)
+#: Below this speed a ship has no steerage way: it keeps its heading (DESIGN.md §4).
+STEERAGE_SPEED = knots_to_mps(0.5)
+
+
+def scaled_nomoto(speed: float, length: float = MARINER_LENGTH) -> tuple[float, float]:
+    """Nomoto ``(K, T)`` of the Mariner hull scaled to ``speed`` (m/s): ``K = K'U/L``, ``T = T'L/U``.
+
+    >>> k, t = scaled_nomoto(MARINER_SPEED)
+    >>> round(k, 6), round(t, 6)
+    (0.185, 107.3)
+    """
+    if speed <= 0:
+        raise ValueError("Nomoto scaling needs a positive speed")
+    return MARINER_GAIN_NONDIM * speed / length, MARINER_TIME_CONSTANT_NONDIM * length / speed
+
+
+@dataclass(frozen=True)
+class ShipParameters:
+    """Physical and autopilot parameters of one ship (SI units)."""
+
+    speed: float
+    nomoto_gain: float
+    nomoto_time_constant: float
+    rudder_limit: float = DEFAULT_RUDDER_LIMIT
+    rudder_rate_limit: float = DEFAULT_RUDDER_RATE_LIMIT
+    autopilot_natural_frequency: float = 0.06
+    autopilot_damping: float = 0.8
+    internal_step: float = 0.1
+
+    @classmethod
+    def mariner(cls, speed: float, **overrides) -> "ShipParameters":
+        """Mariner-class parameters scaled to ``speed``; any field may be overridden."""
+        k, t = scaled_nomoto(speed) if speed > 0 else (MARINER_GAIN, MARINER_TIME_CONSTANT)
+        return replace(cls(speed=speed, nomoto_gain=k, nomoto_time_constant=t), **overrides)
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first parameter that is not physically meaningful."""
+        checks = [
+            ("speed", self.speed >= 0.0, "must be >= 0"),
+            ("nomoto_gain", self.nomoto_gain > 0.0, "must be > 0"),
+            ("nomoto_time_constant", self.nomoto_time_constant > 0.0, "must be > 0"),
+            ("rudder_limit", 0.0 < self.rudder_limit <= math.pi / 2, "must be in (0, pi/2]"),
+            ("rudder_rate_limit", self.rudder_rate_limit > 0.0, "must be > 0"),
+            ("autopilot_natural_frequency", self.autopilot_natural_frequency > 0.0, "must be > 0"),
+            ("autopilot_damping", self.autopilot_damping > 0.0, "must be > 0"),
+            ("internal_step", self.internal_step > 0.0, "must be > 0"),
+        ]
+        for name, ok, rule in checks:
+            value = getattr(self, name)
+            if not math.isfinite(value) or not ok:
+                raise ValueError(f"{name} = {value!r}: {rule} and finite")
+
+
+@dataclass
+class ShipState:
+    """Instantaneous state of a ship (SI units; heading clockwise from north in [0, 2 pi))."""
+
+    north: float = 0.0
+    east: float = 0.0
+    heading: float = 0.0
+    yaw_rate: float = 0.0
+    rudder_angle: float = 0.0
+
+
+class NomotoShip:
+    """Nomoto yaw dynamics, rudder servo and planar kinematics, steered by a course autopilot.
+
+    ``advance(duration, course_order)`` integrates over ``duration`` seconds with the fixed
+    internal step of the parameters; ``duration`` must be a whole number of internal steps.
+    """
+
+    def __init__(self, params: ShipParameters, state: ShipState | None = None):
+        params.validate()
+        self.params = params
+        self.state = state if state is not None else ShipState()
+        self.state.heading = wrap_to_2pi(self.state.heading)
+        self.has_steerage = params.speed >= STEERAGE_SPEED
+        self.design: AutopilotDesign | None = None
+        self.controller_state = [0.0, 0.0]
+        if self.has_steerage:
+            self.design = design_course_autopilot(
+                params.nomoto_gain, params.nomoto_time_constant,
+                params.autopilot_natural_frequency, params.autopilot_damping,
+                step=params.internal_step)
+            a, b, c, d = self.design.discrete_matrices
+            # Plain floats: the inner loop runs ~10^6 times per scenario, where numpy's
+            # per-call overhead on 2x2 matrices dominates.
+            self._ad = tuple(map(float, a.ravel()))
+            self._bd = tuple(map(float, b.ravel()))
+            self._cd = tuple(map(float, c.ravel()))
+            self._dd = tuple(map(float, d.ravel()))
+            self._decay = math.exp(-params.internal_step / params.nomoto_time_constant)
+        self.rudder_command = 0.0
+
+    def steps_in(self, duration: float) -> int:
+        """Number of internal steps in ``duration``; raises if it is not a whole number."""
+        h = self.params.internal_step
+        n = round(duration / h)
+        if n < 0 or abs(n * h - duration) > 1e-9 * max(1.0, duration):
+            raise ValueError(f"step {duration!r} s is not a whole multiple of the internal step {h!r} s")
+        return n
+
+    def advance(self, duration: float, course_order: float) -> None:
+        """Integrate the ship over ``duration`` seconds holding ``course_order`` (rad)."""
+        n = self.steps_in(duration)
+        if n == 0:
+            return
+        s = self.state
+        v = self.params.speed
+        if not self.has_steerage:
+            # No steerage way: the heading is kept and the ship drifts on it.
+            s.north += v * duration * math.cos(s.heading)
+            s.east += v * duration * math.sin(s.heading)
+            return
+        h = self.params.internal_step
+        k = self.params.nomoto_gain
+        t = self.params.nomoto_time_constant
+        decay = self._decay
+        limit = self.params.rudder_limit
+        max_move = self.params.rudder_rate_limit * h
+        a11, a12, a21, a22 = self._ad
+        b11, b12, b13, b21, b22, b23 = self._bd
+        c1, c2 = self._cd
+        kp = self._dd[0]
+        x1, x2 = self.controller_state
+        psi, r, delta = s.heading, s.yaw_rate, s.rudder_angle
+        north, east = s.north, s.east
+        for _ in range(n):
+            # Autopilot output: delta_c = C x + D u, with u = [e, r, w] and D = [Kp, 0, 0].
+            error = wrap_to_pi(course_order - psi)
+            command = c1 * x1 + c2 * x2 + kp * error
+            # Servo: angle limit on the command, rate limit on the motion.
+            target = min(max(command, -limit), limit)
+            delta += min(max(target - delta, -max_move), max_move)
+            # Controller state update x+ = A x + B u (back-calculation input w = delta - delta_c).
+            w = delta - command
+            x1, x2 = (a11 * x1 + a12 * x2 + b11 * error + b12 * r + b13 * w,
+                      a21 * x1 + a22 * x2 + b21 * error + b22 * r + b23 * w)
+            # Exact Nomoto step with the rudder held over h.
+            kd = k * delta
+            psi_new = psi + kd * h + (r - kd) * t * (1.0 - decay)
+            r = kd + (r - kd) * decay
+            mean_heading = 0.5 * (psi + psi_new)
+            north += v * h * math.cos(mean_heading)
+            east += v * h * math.sin(mean_heading)
+            psi = psi_new
+        s.heading, s.yaw_rate, s.rudder_angle = wrap_to_2pi(psi), r, delta
+        s.north, s.east = north, east
+        self.controller_state = [x1, x2]
+        self.rudder_command = command
+
+    @property
+    def course(self) -> float:
+        """Course over ground (rad); equal to heading in this model (no drift, no current)."""
+        return self.state.heading
