@@ -8,6 +8,7 @@ installed.
 """
 from __future__ import annotations
 
+import os
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -73,7 +74,8 @@ def build_fmu(spec: FmuSpec, out_dir: Path, max_targets: int = DEFAULT_MAX_TARGE
         requirements.write_text("\n".join(spec.requirements) + "\n")
         package = _stage_navgame(tmp)
         target = out_dir / f"{spec.model_identifier}.fmu"
-        partial = out_dir / f".{spec.model_identifier}.fmu.partial"
+        # unique temporary name, renamed into place: concurrent builds never see half an FMU
+        partial = out_dir / f".{spec.model_identifier}.{os.getpid()}.{tmp.name}.partial"
         FmuBuilder.build_FMU(script, dest=partial.with_suffix(".fmu"),
                              project_files=[package, requirements],
                              canGetAndSetFMUstate=True, canSerializeFMUstate=True,

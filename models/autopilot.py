@@ -60,7 +60,7 @@ def pid_gains(nomoto_gain: float, nomoto_time_constant: float,
 
     >>> kp, ki, kd = pid_gains(0.185, 107.3, 0.05, 0.9)
     >>> round(kp, 4), round(ki, 6), round(kd, 3)
-    (1.45, 0.007250, 46.795)
+    (1.45, 0.00725, 46.795)
     """
     if nomoto_gain <= 0 or nomoto_time_constant <= 0:
         raise ValueError("Nomoto gain and time constant must be positive")

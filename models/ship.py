@@ -140,17 +140,27 @@ class NomotoShip:
 
     def advance(self, duration: float, course_order: float) -> None:
         """Integrate the ship over ``duration`` seconds holding ``course_order`` (rad)."""
-        n = self.steps_in(duration)
+        self._integrate(self.steps_in(duration), course_order, None)
+
+    def advance_open_loop(self, duration: float, rudder_command: float) -> None:
+        """Integrate with the autopilot disconnected and a fixed rudder command (rad).
+
+        The servo limits still apply; used to check the Nomoto model against its analytic
+        step response.
+        """
+        self._integrate(self.steps_in(duration), 0.0, rudder_command)
+
+    def _integrate(self, n: int, course_order: float, fixed_rudder: float | None) -> None:
         if n == 0:
             return
         s = self.state
         v = self.params.speed
+        h = self.params.internal_step
         if not self.has_steerage:
             # No steerage way: the heading is kept and the ship drifts on it.
-            s.north += v * duration * math.cos(s.heading)
-            s.east += v * duration * math.sin(s.heading)
+            s.north += v * n * h * math.cos(s.heading)
+            s.east += v * n * h * math.sin(s.heading)
             return
-        h = self.params.internal_step
         k = self.params.nomoto_gain
         t = self.params.nomoto_time_constant
         decay = self._decay
@@ -163,17 +173,22 @@ class NomotoShip:
         x1, x2 = self.controller_state
         psi, r, delta = s.heading, s.yaw_rate, s.rudder_angle
         north, east = s.north, s.east
+        command = self.rudder_command
         for _ in range(n):
-            # Autopilot output: delta_c = C x + D u, with u = [e, r, w] and D = [Kp, 0, 0].
             error = wrap_to_pi(course_order - psi)
-            command = c1 * x1 + c2 * x2 + kp * error
+            if fixed_rudder is None:
+                # Autopilot output: delta_c = C x + D u, with u = [e, r, w] and D = [Kp, 0, 0].
+                command = c1 * x1 + c2 * x2 + kp * error
+            else:
+                command = fixed_rudder
             # Servo: angle limit on the command, rate limit on the motion.
             target = min(max(command, -limit), limit)
             delta += min(max(target - delta, -max_move), max_move)
-            # Controller state update x+ = A x + B u (back-calculation input w = delta - delta_c).
-            w = delta - command
-            x1, x2 = (a11 * x1 + a12 * x2 + b11 * error + b12 * r + b13 * w,
-                      a21 * x1 + a22 * x2 + b21 * error + b22 * r + b23 * w)
+            if fixed_rudder is None:
+                # Controller state update x+ = A x + B u (back-calculation input w = delta - delta_c).
+                w = delta - command
+                x1, x2 = (a11 * x1 + a12 * x2 + b11 * error + b12 * r + b13 * w,
+                          a21 * x1 + a22 * x2 + b21 * error + b22 * r + b23 * w)
             # Exact Nomoto step with the rudder held over h.
             kd = k * delta
             psi_new = psi + kd * h + (r - kd) * t * (1.0 - decay)

@@ -1,0 +1,112 @@
+"""The ``navgame`` command line (DESIGN.md §8).
+
+Exit status: 0 success; 2 invalid input (the message names what and where, nothing written);
+3 simulation failure (partial results marked ``complete: false``); 130/143 interrupted by
+SIGINT/SIGTERM (partial results written).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .errors import EXIT_INVALID_INPUT, EXIT_OK, EXIT_SIMULATION_FAILURE, InvalidInputError, NavgameError
+
+SIGNAL_EXIT = {"SIGINT": 130, "SIGTERM": 143}
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from navgame.fmus.builder import DEFAULT_MAX_TARGETS
+    parser = argparse.ArgumentParser(prog="navgame", description=(
+        "Game (G) and non-game (NG) collision-avoidance control of ships as FMI co-simulation "
+        "(Lisowski 2023)."))
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    build = sub.add_parser("build-fmus", help="build ShipDynamics, ArpaTracker and GameController FMUs")
+    build.add_argument("--out", default="fmus-build", help="output directory (default: fmus-build)")
+    build.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS,
+                       help=f"slot capacity of the tracker and controller (default {DEFAULT_MAX_TARGETS})")
+
+    run = sub.add_parser("run", help="run one scenario")
+    run.add_argument("scenario", help="scenario TOML file")
+    run.add_argument("--algorithm", choices=["G", "NG"])
+    run.add_argument("--strategy-set", choices=["A", "B", "C", "D", "E"])
+    run.add_argument("--selection", choices=["min-deviation", "min-risk"])
+    run.add_argument("--engine", choices=["fmu", "inprocess"], default="fmu")
+    run.add_argument("--seed", type=int)
+    run.add_argument("--out", default=None, help="result directory (default: results/<scenario name>)")
+    run.add_argument("--overwrite", action="store_true", help="replace results already in --out")
+    run.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS)
+    run.add_argument("--fmu-dir", default=None, help="use prebuilt FMUs from this directory")
+    run.add_argument("--no-progress", action="store_true")
+    return parser
+
+
+def cmd_build_fmus(args) -> int:
+    from navgame.fmus.builder import build_all
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {out}: exists and is not a directory")
+    paths = build_all(out, args.max_targets)
+    for model, path in paths.items():
+        print(f"{model}: {path}")
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    from .run import RunOptions, apply_overrides, run_scenario
+    from .scenario import load_scenario
+    scenario = load_scenario(args.scenario)
+    if args.seed is not None and args.seed < 0:
+        raise InvalidInputError(f"--seed {args.seed}: must be >= 0")
+    scenario = apply_overrides(scenario, algorithm=args.algorithm, strategy_set=args.strategy_set,
+                               selection=args.selection, seed=args.seed)
+    name = Path(args.scenario).stem
+    out = args.out or str(Path("results") / name)
+    options = RunOptions(engine=args.engine, capacity=args.max_targets, fmu_dir=args.fmu_dir,
+                         progress=not args.no_progress and sys.stderr.isatty())
+    summary, recording = run_scenario(scenario, name, out, options, overwrite=args.overwrite)
+    print(f"results in {out}: final deviation {summary['final_deviation_nm']:.3f} nm, "
+          f"min distance {summary['min_distance_nm']:.3f} nm, D_s violations "
+          f"{summary['ds_violations']}, wall time {summary['wall_time_s']:.2f} s")
+    if recording.interrupted_by:
+        print(f"navgame: {recording.error}; partial results written (complete: false)", file=sys.stderr)
+        return SIGNAL_EXIT.get(recording.interrupted_by, EXIT_SIMULATION_FAILURE)
+    if not recording.complete:
+        print(f"navgame: simulation failed: {recording.error}; partial results written "
+              f"(complete: false)", file=sys.stderr)
+        return EXIT_SIMULATION_FAILURE
+    return EXIT_OK
+
+
+COMMANDS = {"build-fmus": cmd_build_fmus, "run": cmd_run}
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except InvalidInputError as exc:
+        print(f"navgame: error: {exc}", file=sys.stderr)
+        return EXIT_INVALID_INPUT
+    except NavgameError as exc:
+        print(f"navgame: error: {exc}", file=sys.stderr)
+        return exc.exit_status
+    except KeyboardInterrupt:
+        print("navgame: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

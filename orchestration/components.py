@@ -1,0 +1,259 @@
+"""Co-simulation components behind one interface, for the fmu and inprocess engines.
+
+A component is one instance of an FMU model (``ShipDynamics``, ``ArpaTracker``,
+``GameController``). The master only ever calls
+
+* :meth:`initialize` with parameter and initial input values by name,
+* :meth:`get_values`/:meth:`set_values` with pre-resolved value references (bulk, typed),
+* :meth:`do_step`, :meth:`terminate`.
+
+:class:`FmuComponent` goes through fmpy's ``FMU2Slave``: FMI calls are made with preallocated
+ctypes arrays (no per-step allocation), and every call goes through one choke point that turns
+a status worse than warning into :class:`~navgame.orchestration.errors.FmuStatusError` naming the
+component, the function, the time and the FMU's own log message.
+
+:class:`InprocessComponent` steps the very same slave class directly (no FMI transport), as a
+cross-check and for speed.
+"""
+from __future__ import annotations
+
+import ctypes
+import importlib
+from dataclasses import dataclass
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                       fmi2Integer, fmi2Real, fmi2ValueReference)
+
+from .errors import FmuStatusError, InvalidInputError
+
+REAL, INTEGER, BOOLEAN = "Real", "Integer", "Boolean"
+VALUE_TYPES = (REAL, INTEGER, BOOLEAN)
+
+
+@dataclass(frozen=True)
+class VariableInfo:
+    """What the master needs to know of one model variable."""
+
+    name: str
+    value_reference: int
+    type: str
+    causality: str
+
+
+class ModelInterface:
+    """Name -> variable table of one model, from a model description or a slave instance."""
+
+    def __init__(self, model_identifier: str, variables: dict[str, VariableInfo]):
+        self.model_identifier = model_identifier
+        self.variables = variables
+
+    def variable(self, name: str, component: str) -> VariableInfo:
+        try:
+            return self.variables[name]
+        except KeyError:
+            raise InvalidInputError(
+                f"component '{component}' ({self.model_identifier}) has no variable '{name}'") from None
+
+
+def interface_from_fmu(fmu_path: Path) -> tuple[ModelInterface, object]:
+    """Read an FMU's model description (validated by fmpy)."""
+    try:
+        md = read_model_description(str(fmu_path), validate=True)
+    except Exception as exc:  # fmpy raises several kinds for foreign or broken archives
+        raise InvalidInputError(f"{fmu_path}: not a usable FMU ({exc})") from None
+    if md.coSimulation is None:
+        raise InvalidInputError(f"{fmu_path}: the FMU does not support co-simulation")
+    variables = {v.name: VariableInfo(v.name, v.valueReference, v.type, v.causality)
+                 for v in md.modelVariables}
+    return ModelInterface(md.coSimulation.modelIdentifier, variables), md
+
+
+def interface_from_slave(slave) -> ModelInterface:
+    """Variable table of an instantiated pythonfmu slave (inprocess engine)."""
+    variables = {}
+    for vr, var in slave.vars.items():
+        kind = type(var).__name__
+        variables[var.name] = VariableInfo(var.name, vr, kind, var.causality.name)
+    return ModelInterface(type(slave).__name__, variables)
+
+
+class _TypedArrays:
+    """Preallocated ctypes value-reference and value arrays for one bulk FMI call."""
+
+    CTYPES = {REAL: fmi2Real, INTEGER: fmi2Integer, BOOLEAN: fmi2Boolean}
+
+    def __init__(self, kind: str, vrs: list[int]):
+        self.n = len(vrs)
+        self.vrs = (fmi2ValueReference * self.n)(*vrs)
+        self.values = (self.CTYPES[kind] * self.n)()
+
+
+class FmuComponent:
+    """One FMU instance driven through fmpy (the ``fmu`` engine)."""
+
+    def __init__(self, name: str, fmu_path: Path, unzip_dir: str, model_description):
+        self.name = name
+        self.time: float | None = None
+        self.messages: list[str] = []
+        self._md = model_description
+        self._fmu = FMU2Slave(guid=model_description.guid, unzipDirectory=unzip_dir,
+                              modelIdentifier=model_description.coSimulation.modelIdentifier,
+                              instanceName=name)
+        self._callbacks = self._make_callbacks()
+        self._get_arrays: dict[tuple, _TypedArrays] = {}
+        self._set_arrays: dict[tuple, _TypedArrays] = {}
+        self._instantiated = False
+
+    # -- the single choke point for FMI calls ------------------------------------------------
+    def _call(self, function: str, *args):
+        try:
+            return getattr(self._fmu, function)(*args)
+        except FMICallException as exc:
+            detail = self.messages[-1] if self.messages else ""
+            raise FmuStatusError(self.name, exc.function, exc.status, self.time, detail) from None
+        except Exception as exc:
+            if isinstance(exc, FmuStatusError):
+                raise
+            raise FmuStatusError(self.name, function, None, self.time, str(exc)) from None
+
+    def _make_callbacks(self):
+        messages = self.messages
+
+        def logger(env, instance_name, status, category, message):
+            text = message.decode("utf-8", "replace") if message else ""
+            messages.append(text)
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(ctypes.CDLL(None).calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(ctypes.CDLL(None).free)
+        try:  # fmpy's C proxy formats printf-style arguments of the FMU's log messages
+            from fmpy.logging import addLoggerProxy
+            addLoggerProxy(ctypes.byref(callbacks))
+        except Exception:
+            pass
+        return callbacks
+
+    # -- life cycle ------------------------------------------------------------------------
+    def initialize(self, start_time: float, stop_time: float, values: list[tuple[VariableInfo, object]]):
+        """Instantiate, set parameters and initial inputs, and leave initialisation mode."""
+        self.time = start_time
+        try:
+            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+        except Exception as exc:
+            raise FmuStatusError(self.name, "fmi2Instantiate", None, start_time,
+                                 self.messages[-1] if self.messages else str(exc)) from None
+        self._instantiated = True
+        self._call("setupExperiment", None, start_time, stop_time)
+        self._call("enterInitializationMode")
+        for kind in VALUE_TYPES:
+            items = [(v.value_reference, value) for v, value in values if v.type == kind]
+            if items:
+                vrs, vals = zip(*items)
+                self.set_values(kind, list(vrs), list(vals))
+        self._call("exitInitializationMode")
+
+    def get_values(self, kind: str, vrs: tuple[int, ...]) -> list:
+        arrays = self._get_arrays.get((kind, vrs))
+        if arrays is None:
+            arrays = self._get_arrays[(kind, vrs)] = _TypedArrays(kind, list(vrs))
+        fn = {REAL: "fmi2GetReal", INTEGER: "fmi2GetInteger", BOOLEAN: "fmi2GetBoolean"}[kind]
+        self._call(fn, self._fmu.component, arrays.vrs, arrays.n, arrays.values)
+        return arrays.values[:]
+
+    def set_values(self, kind: str, vrs, values) -> None:
+        key = (kind, tuple(vrs))
+        arrays = self._set_arrays.get(key)
+        if arrays is None:
+            arrays = self._set_arrays[key] = _TypedArrays(kind, list(vrs))
+        arrays.values[:] = values
+        fn = {REAL: "fmi2SetReal", INTEGER: "fmi2SetInteger", BOOLEAN: "fmi2SetBoolean"}[kind]
+        self._call(fn, self._fmu.component, arrays.vrs, arrays.n, arrays.values)
+
+    def do_step(self, time: float, step: float) -> None:
+        self.time = time
+        self._call("fmi2DoStep", self._fmu.component, time, step, 1)
+
+    def terminate(self) -> None:
+        """Terminate and free the instance; never raises (used on error paths too)."""
+        if not self._instantiated:
+            return
+        self._instantiated = False
+        try:
+            self._fmu.terminate()
+        except Exception:
+            pass
+        try:
+            self._fmu.freeInstance()
+        except Exception:
+            pass
+
+
+class InprocessComponent:
+    """The same pythonfmu slave class stepped directly in Python (the ``inprocess`` engine)."""
+
+    def __init__(self, name: str, slave_class):
+        self.name = name
+        self.time: float | None = None
+        self.slave = slave_class(instance_name=name)
+        self.interface = interface_from_slave(self.slave)
+        self._getters = {REAL: self.slave.get_real, INTEGER: self.slave.get_integer,
+                         BOOLEAN: self.slave.get_boolean}
+        self._setters = {REAL: self.slave.set_real, INTEGER: self.slave.set_integer,
+                         BOOLEAN: self.slave.set_boolean}
+
+    def _last_message(self) -> str:
+        queue = self.slave.log_queue
+        return queue[-1].msg if queue else ""
+
+    def initialize(self, start_time: float, stop_time: float, values: list[tuple[VariableInfo, object]]):
+        self.time = start_time
+        self.slave.setup_experiment(start_time, stop_time, None)
+        self.slave.enter_initialization_mode()
+        for kind in VALUE_TYPES:
+            items = [(v.value_reference, value) for v, value in values if v.type == kind]
+            if items:
+                vrs, vals = zip(*items)
+                self.set_values(kind, list(vrs), list(vals))
+        try:
+            self.slave.exit_initialization_mode()
+        except Exception:
+            raise FmuStatusError(self.name, "fmi2ExitInitializationMode", 4, start_time,
+                                 self._last_message()) from None
+
+    def get_values(self, kind: str, vrs) -> list:
+        return self._getters[kind](vrs)
+
+    def set_values(self, kind: str, vrs, values) -> None:
+        self._setters[kind](vrs, values)
+
+    def do_step(self, time: float, step: float) -> None:
+        self.time = time
+        if not self.slave.do_step(time, step):
+            # pythonfmu reports a refused step as fmi2Discard; mirror it.
+            raise FmuStatusError(self.name, "fmi2DoStep", 2, time, self._last_message())
+
+    def terminate(self) -> None:
+        self.slave.terminate()
+
+
+def load_slave_class(model_identifier: str):
+    """The slave class behind an FMU model identifier, from the builder's registry."""
+    from navgame.fmus.builder import FMU_SPECS
+    for spec in FMU_SPECS:
+        if spec.model_identifier == model_identifier:
+            module = importlib.import_module(f"navgame.fmus.{spec.slave_module}")
+            return getattr(module, spec.slave_class)
+    raise InvalidInputError(f"no navgame slave class for model '{model_identifier}'")
+
+
+def extract_fmu(fmu_path: Path) -> str:
+    """Unzip an FMU once (all instances of it share the directory)."""
+    try:
+        return extract(str(fmu_path))
+    except Exception as exc:
+        raise InvalidInputError(f"{fmu_path}: cannot be unpacked as an FMU ({exc})") from None

@@ -1,0 +1,65 @@
+"""Figures in the article's style: trajectories in nautical miles, D_s circles at the CPAs."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only, never a window
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from navgame.models.metrics import closest_approaches  # noqa: E402
+from navgame.models.units import m_to_nm  # noqa: E402
+
+from .master import Recording  # noqa: E402
+from .system import OWN  # noqa: E402
+
+ALGORITHM_COLOURS = {"NG": "tab:green", "G": "tab:red", None: "tab:blue"}
+
+
+def draw_trajectories(ax, recording: Recording, target_names: list[str], safe_distance_nm: float,
+                      colour: str = "tab:blue", label: str = "own ship", show_targets: bool = True):
+    """Own track, target tracks and D_s circles around the targets at their closest approach."""
+    own_n = m_to_nm(recording.column(f"{OWN}.north"))
+    own_e = m_to_nm(recording.column(f"{OWN}.east"))
+    ax.plot(own_e, own_n, color=colour, lw=1.8, label=label)
+    ax.plot(own_e[0], own_n[0], "o", color=colour, ms=4)
+    if not show_targets:
+        return
+    tn = np.column_stack([m_to_nm(recording.column(f"{n}.north")) for n in target_names])
+    te = np.column_stack([m_to_nm(recording.column(f"{n}.east")) for n in target_names])
+    _, idx = closest_approaches(own_n, own_e, tn, te)
+    for k, name in enumerate(target_names):
+        ax.plot(te[:, k], tn[:, k], color="0.45", lw=0.9)
+        ax.plot(te[0, k], tn[0, k], "s", color="0.3", ms=3)
+        ax.annotate(str(k + 1), (te[0, k], tn[0, k]), fontsize=7, xytext=(3, 3),
+                    textcoords="offset points")
+        i = idx[k]
+        ax.add_patch(plt.Circle((te[i, k], tn[i, k]), safe_distance_nm, fill=False,
+                                color="0.6", lw=0.6, ls="--"))
+        ax.plot([own_e[i], te[i, k]], [own_n[i], tn[i, k]], color=colour, lw=0.5, alpha=0.6)
+
+
+def trajectory_figure(path: Path, recording: Recording, target_names: list[str], title: str,
+                      safe_distance_nm: float, algorithm: str | None = None) -> None:
+    fig, ax = plt.subplots(figsize=(7, 7))
+    draw_trajectories(ax, recording, target_names, safe_distance_nm,
+                      colour=ALGORITHM_COLOURS.get(algorithm, "tab:blue"),
+                      label=f"own ship ({algorithm})" if algorithm else "own ship")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("east (nm)")
+    ax.set_ylabel("north (nm)")
+    ax.set_title(title, fontsize=9)
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="best", fontsize=8)
+    save_figure(fig, path)
+
+
+def save_figure(fig, path: Path) -> None:
+    """Save atomically (temporary name, then rename) and close the figure."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    tmp.replace(path)

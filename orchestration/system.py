@@ -1,0 +1,208 @@
+"""System descriptions: components, connections, timed events and probes, as data.
+
+:func:`system_from_scenario` turns a validated scenario (navigator units) into the SI system the
+master runs: one ``ShipDynamics`` per ship, one ``ArpaTracker``, and, when the scenario has a
+``[control]`` table, one ``GameController`` closing the loop onto the own ship's
+``course_order``. Unit conversion happens here, at the boundary, with :mod:`navgame.models.units`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from navgame.models.kinematics import position_from_range_bearing
+from navgame.models.units import deg_to_rad, knots_to_mps, minutes_to_s, nm_to_m
+
+from .scenario import Scenario, ShipOptions
+
+OWN = "own"
+TRACKER = "tracker"
+CONTROLLER = "controller"
+SHIP_MODEL = "ShipDynamics"
+TRACKER_MODEL = "ArpaTracker"
+CONTROLLER_MODEL = "GameController"
+
+SHIP_OUTPUTS = ("north", "east", "course", "yaw_rate", "rudder_angle", "speed_over_ground")
+TRACK_OUTPUTS = ("status", "range", "bearing", "course", "speed", "dcpa", "tcpa", "north", "east")
+CONTROLLER_OUTPUTS = ("course_order", "game_value", "max_risk", "most_dangerous_target",
+                      "course_alteration", "acceptable", "fallback_level", "decision_count")
+STRATEGY_SETS_DEG = {
+    # set: (own_max, own_step, target_max, target_step) — Table 2 of the article as progressions
+    "A": (60.0, 60.0, 30.0, 30.0),
+    "B": (60.0, 30.0, 30.0, 30.0),
+    "C": (60.0, 20.0, 30.0, 30.0),
+    "D": (60.0, 5.0, 30.0, 30.0),
+    "E": (60.0, 5.0, 60.0, 5.0),
+}
+
+
+@dataclass(frozen=True)
+class ComponentSpec:
+    """One model instance with its start values (parameters and initial inputs, SI)."""
+
+    name: str
+    model: str
+    start_values: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Connection:
+    """Output ``source_variable`` of ``source`` feeds input ``target_variable`` of ``target``."""
+
+    source: str
+    source_variable: str
+    target: str
+    target_variable: str
+
+
+@dataclass(frozen=True)
+class TimedEvent:
+    """At ``time`` (s) set ``variable`` of ``component`` to ``value`` (a manipulator)."""
+
+    time: float
+    component: str
+    variable: str
+    value: float
+
+
+@dataclass(frozen=True)
+class Probe:
+    """A recorded channel: column ``component.variable`` of the time series."""
+
+    component: str
+    variable: str
+
+    @property
+    def column(self) -> str:
+        return f"{self.component}.{self.variable}"
+
+
+@dataclass(frozen=True)
+class SystemDescription:
+    components: tuple[ComponentSpec, ...]
+    connections: tuple[Connection, ...]
+    events: tuple[TimedEvent, ...]
+    probes: tuple[Probe, ...]
+    step: float
+    n_steps: int
+    start_time: float = 0.0
+
+    @property
+    def stop_time(self) -> float:
+        return self.start_time + self.n_steps * self.step
+
+    def models(self) -> set[str]:
+        return {c.model for c in self.components}
+
+
+def _ship_start_values(options: ShipOptions, speed_kn: float, north: float, east: float,
+                       course_deg: float) -> dict:
+    course = deg_to_rad(course_deg)
+    values = {"speed": knots_to_mps(speed_kn), "initial_north": north, "initial_east": east,
+              "initial_course": course, "course_order": course}
+    overrides = {
+        "nomoto_gain": options.nomoto_gain_per_s,
+        "nomoto_time_constant": options.nomoto_time_constant_s,
+        "rudder_limit": None if options.rudder_limit_deg is None else deg_to_rad(options.rudder_limit_deg),
+        "rudder_rate_limit": (None if options.rudder_rate_limit_deg_s is None
+                              else deg_to_rad(options.rudder_rate_limit_deg_s)),
+        "autopilot_natural_frequency": options.autopilot_natural_frequency_rad_s,
+        "autopilot_damping": options.autopilot_damping,
+    }
+    values.update({k: v for k, v in overrides.items() if v is not None})
+    return values
+
+
+def _manoeuvre_events(name: str, options: ShipOptions) -> list[TimedEvent]:
+    return [TimedEvent(m.time_s, name, "course_order", deg_to_rad(m.course_deg))
+            for m in options.manoeuvres]
+
+
+def tracker_parameters(scenario: Scenario) -> dict:
+    """ArpaTracker parameters (SI) from the scenario's seed and optional ``[sensors]`` table."""
+    values = {"seed": int(scenario.simulation.seed)}
+    s = scenario.sensors
+    if s is None:
+        return values
+    mapping = {
+        "log_sigma": (s.log_sigma_kn, knots_to_mps),
+        "gyro_sigma": (s.gyro_sigma_deg, deg_to_rad),
+        "range_sigma": (s.radar_range_sigma_nm, nm_to_m),
+        "bearing_sigma": (s.radar_bearing_sigma_deg, deg_to_rad),
+        "log_bias": (s.log_bias_kn, knots_to_mps),
+        "gyro_bias": (s.gyro_bias_deg, deg_to_rad),
+        "range_bias": (s.range_bias_nm, nm_to_m),
+        "bearing_bias": (s.bearing_bias_deg, deg_to_rad),
+        "target_course_bias": (s.target_course_bias_deg, deg_to_rad),
+        "target_speed_bias": (s.target_speed_bias_kn, knots_to_mps),
+        "scan_period": (s.scan_period_s, float),
+        "max_range": (s.max_range_nm, nm_to_m),
+    }
+    values.update({name: convert(v) for name, (v, convert) in mapping.items() if v is not None})
+    return values
+
+
+def controller_parameters(scenario: Scenario) -> dict:
+    """GameController parameters (SI) from the scenario's ``[control]`` table."""
+    c = scenario.control
+    own_max, own_step, target_max, target_step = (
+        STRATEGY_SETS_DEG[c.strategy_set] if c.strategy_set is not None
+        else (c.own_max_deg, c.own_step_deg, c.target_max_deg, c.target_step_deg))
+    return {
+        "algorithm": 0 if c.algorithm == "G" else 1,
+        "selection": 0 if c.selection == "min-deviation" else 1,
+        "own_max_alteration": deg_to_rad(own_max),
+        "own_alteration_step": deg_to_rad(own_step),
+        "target_max_alteration": deg_to_rad(target_max),
+        "target_alteration_step": deg_to_rad(target_step),
+        "safe_distance": nm_to_m(c.safe_distance_nm),
+        "safe_time": minutes_to_s(c.safe_time_min),
+        "weight_distance": c.weights.distance,
+        "weight_time": c.weights.time,
+        "weight_range": c.weights.range,
+        "decision_period": c.decision_period_s,
+        "decision_horizon": minutes_to_s(c.decision_horizon_min),
+        "reference_course": deg_to_rad(scenario.own_ship.course_deg),
+        "advance_time": c.advance_time_s,
+    }
+
+
+def system_from_scenario(scenario: Scenario, *, capacity: int, with_tracker: bool = True) -> SystemDescription:
+    """The co-simulation system of a scenario (see module docstring)."""
+    names = scenario.target_names()
+    components = [ComponentSpec(OWN, SHIP_MODEL, _ship_start_values(
+        scenario.own_ship, scenario.own_ship.speed_kn, 0.0, 0.0, scenario.own_ship.course_deg))]
+    events = _manoeuvre_events(OWN, scenario.own_ship)
+    for name, target in zip(names, scenario.targets):
+        north, east = position_from_range_bearing(nm_to_m(target.distance_nm),
+                                                  deg_to_rad(target.bearing_deg))
+        components.append(ComponentSpec(name, SHIP_MODEL, _ship_start_values(
+            target, target.speed_kn, float(north), float(east), target.course_deg)))
+        events += _manoeuvre_events(name, target)
+    probes = [Probe(OWN, v) for v in SHIP_OUTPUTS]
+    probes += [Probe(name, v) for name in names for v in ("north", "east", "course")]
+    connections: list[Connection] = []
+    with_controller = scenario.control is not None
+    if with_tracker or with_controller:
+        tracker_inputs = {f"target[{k}].present": k <= len(names) for k in range(1, capacity + 1)}
+        components.append(ComponentSpec(TRACKER, TRACKER_MODEL,
+                                        {**tracker_parameters(scenario), **tracker_inputs}))
+        connections += [Connection(OWN, src, TRACKER, f"own.{dst}") for src, dst in
+                        (("north", "north"), ("east", "east"), ("course", "course"),
+                         ("speed_over_ground", "speed"))]
+        for k, name in enumerate(names, start=1):
+            connections += [Connection(name, v, TRACKER, f"target[{k}].{v}") for v in ("north", "east")]
+        probes += [Probe(TRACKER, "own.measured_course"), Probe(TRACKER, "own.measured_speed")]
+        probes += [Probe(TRACKER, f"track[{k}].{v}") for k in range(1, len(names) + 1)
+                   for v in TRACK_OUTPUTS]
+    if with_controller:
+        components.append(ComponentSpec(CONTROLLER, CONTROLLER_MODEL, controller_parameters(scenario)))
+        connections += [Connection(TRACKER, "own.measured_course", CONTROLLER, "own.course"),
+                        Connection(TRACKER, "own.measured_speed", CONTROLLER, "own.speed"),
+                        Connection(OWN, "north", CONTROLLER, "own.north"),
+                        Connection(OWN, "east", CONTROLLER, "own.east")]
+        connections += [Connection(TRACKER, f"track[{k}].{v}", CONTROLLER, f"track[{k}].{v}")
+                        for k in range(1, len(names) + 1) for v in TRACK_OUTPUTS]
+        connections.append(Connection(CONTROLLER, "course_order", OWN, "course_order"))
+        probes += [Probe(CONTROLLER, v) for v in CONTROLLER_OUTPUTS]
+    return SystemDescription(tuple(components), tuple(connections), tuple(sorted(events, key=lambda e: e.time)),
+                             tuple(probes), scenario.simulation.step_s, scenario.simulation.n_steps)

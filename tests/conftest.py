@@ -1,0 +1,13 @@
+"""Shared fixtures: FMUs are built once per test session into a temporary directory."""
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def fmu_dir(tmp_path_factory):
+    """Directory holding freshly built navgame FMUs (default capacity)."""
+    from navgame.fmus.builder import build_all
+    out = tmp_path_factory.mktemp("fmus")
+    build_all(out)
+    return out
