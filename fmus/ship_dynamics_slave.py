@@ -48,7 +48,9 @@ class ShipDynamicsSlave(NavgameSlave):
         super().__init__(**kwargs)
         self.ship: NomotoShip | None = None
         for name, start, unit, text in PARAMETERS:
-            self.declare(name, "parameter", start, unit=unit, description=text)
+            # a natural frequency in rad/s is not a turn rate: no deg/s display unit
+            display = None if name == "autopilot_natural_frequency" else "default"
+            self.declare(name, "parameter", start, unit=unit, description=text, display_unit=display)
         self.vr_course_order = self.declare("course_order", "input", 0.0, unit="rad",
                                             description="ordered course for the autopilot")
         self.output_vrs = [self.declare(name, "output", 0.0, unit=unit, description=text)

@@ -113,13 +113,8 @@ class NomotoShip:
         self.state = state if state is not None else ShipState()
         self.state.heading = wrap_to_2pi(self.state.heading)
         self.has_steerage = params.speed >= STEERAGE_SPEED
-        self.design: AutopilotDesign | None = None
         self.controller_state = [0.0, 0.0]
         if self.has_steerage:
-            self.design = design_course_autopilot(
-                params.nomoto_gain, params.nomoto_time_constant,
-                params.autopilot_natural_frequency, params.autopilot_damping,
-                step=params.internal_step)
             a, b, c, d = self.design.discrete_matrices
             # Plain floats: the inner loop runs ~10^6 times per scenario, where numpy's
             # per-call overhead on 2x2 matrices dominates.
@@ -129,6 +124,15 @@ class NomotoShip:
             self._dd = tuple(map(float, d.ravel()))
             self._decay = math.exp(-params.internal_step / params.nomoto_time_constant)
         self.rudder_command = 0.0
+
+    @property
+    def design(self) -> AutopilotDesign:
+        """The python-control autopilot design of this ship (recomputed, not stored: the
+        state of a ship must pickle, and python-control systems do not)."""
+        p = self.params
+        return design_course_autopilot(p.nomoto_gain, p.nomoto_time_constant,
+                                       p.autopilot_natural_frequency, p.autopilot_damping,
+                                       step=p.internal_step)
 
     def steps_in(self, duration: float) -> int:
         """Number of internal steps in ``duration``; raises if it is not a whole number."""
