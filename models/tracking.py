@@ -248,7 +248,7 @@ def converted_measurement_covariance(range_, bearing, range_sigma, bearing_sigma
         R_ee = sigma_r^2 sin^2 b + r^2 sigma_b^2 cos^2 b
         R_ne = (sigma_r^2 - r^2 sigma_b^2) sin b cos b
 
-    >>> converted_measurement_covariance(np.array([100.0]), np.array([0.0]), 2.0, 0.01)[0]
+    >>> np.round(converted_measurement_covariance(np.array([100.0]), np.array([0.0]), 2.0, 0.01)[0], 3)
     array([[4., 0.],
            [0., 1.]])
     """

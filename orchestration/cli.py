@@ -49,6 +49,16 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS)
     run.add_argument("--fmu-dir", default=None, help="use prebuilt FMUs from this directory")
     run.add_argument("--no-progress", action="store_true")
+
+    experiment = sub.add_parser("experiment", help="run one of the article's experiments")
+    experiment.add_argument("name", choices=["paper"], help="paper: Table 1 x sets A-E x {G, NG}")
+    experiment.add_argument("--out", default="results/paper")
+    experiment.add_argument("--scenario", default=None, help="default: the packaged Table 1 scenario")
+    experiment.add_argument("--workers", type=_positive_int, default=2)
+    experiment.add_argument("--engine", choices=["fmu", "inprocess"], default="fmu")
+    experiment.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS)
+    experiment.add_argument("--fmu-dir", default=None)
+    experiment.add_argument("--no-progress", action="store_true")
     return parser
 
 
@@ -89,7 +99,21 @@ def cmd_run(args) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"build-fmus": cmd_build_fmus, "run": cmd_run}
+def cmd_experiment(args) -> int:
+    from .experiment import run_paper_experiment
+    rows = run_paper_experiment(args.out, scenario_path=args.scenario, workers=args.workers,
+                                engine=args.engine, fmu_dir=args.fmu_dir, capacity=args.max_targets,
+                                progress=not args.no_progress and sys.stderr.isatty())
+    failed = [r["run"] for r in rows if not r["complete"]]
+    print(f"{len(rows)} runs; results in {args.out}: results.csv, REPRODUCTION.md, figure_set_*.png, "
+          f"deviation_vs_strategies.png, runs/")
+    if failed:
+        print(f"navgame: incomplete runs: {', '.join(failed)}", file=sys.stderr)
+        return EXIT_SIMULATION_FAILURE
+    return EXIT_OK
+
+
+COMMANDS = {"build-fmus": cmd_build_fmus, "run": cmd_run, "experiment": cmd_experiment}
 
 
 def main(argv=None) -> int:

@@ -143,3 +143,14 @@ def write_results(out: Path, recording: Recording, summary: dict) -> None:
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "timeseries.csv", timeseries_csv(recording))
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+
+
+def load_recording(run_dir: str | Path) -> Recording:
+    """Read a run's ``timeseries.csv`` back into a :class:`Recording` (for figures and reports)."""
+    path = Path(run_dir) / "timeseries.csv"
+    with open(path, encoding="utf-8") as handle:
+        header = handle.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    summary_path = Path(run_dir) / "summary.json"
+    complete = json.loads(summary_path.read_text()).get("complete", False) if summary_path.exists() else False
+    return Recording(header[1:], data[:, 0].copy(), data[:, 1:].copy(), rows=len(data), complete=complete)

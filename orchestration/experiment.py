@@ -1,0 +1,124 @@
+"""``navgame experiment paper``: the article's §4.1 experiment.
+
+Table 1 x strategy sets A-E x {NG, G} (G with both selection rules), each run a full
+co-simulation (15 ShipDynamics, ArpaTracker, GameController) in its own folder, run in parallel
+processes. Writes ``results.csv``, one figure per set like the article's Figures 4-8 (NG green,
+G red), a figure of final deviation against the number of strategies, and ``REPRODUCTION.md``
+that sets each of the article's claims beside what was measured.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import json
+import multiprocessing
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import InvalidInputError
+from .results import atomic_write_text
+from .scenario import Scenario, load_scenario, packaged_scenario
+
+SETS = ("A", "B", "C", "D", "E")
+#: n = i + j of the article's Table 2
+STRATEGY_COUNT = {"A": 5, "B": 6, "C": 7, "D": 16, "E": 38}
+VARIANTS = (("NG", "min-deviation"), ("G", "min-deviation"), ("G", "min-risk"))
+RESULT_COLUMNS = ("run", "strategy_set", "n_strategies", "algorithm", "selection", "complete",
+                  "final_deviation_nm", "min_distance_nm", "ds_violations", "decisions",
+                  "sim_time_s", "wall_time_s")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    strategy_set: str
+    algorithm: str
+    selection: str
+
+    @property
+    def name(self) -> str:
+        return f"{self.strategy_set}_{self.algorithm}_{self.selection}"
+
+
+def paper_runs(variants=VARIANTS, sets=SETS) -> list[RunSpec]:
+    return [RunSpec(s, a, sel) for s in sets for a, sel in variants]
+
+
+def _run_one(scenario_path: str, spec: RunSpec, out: str, engine: str, fmu_dir: str | None,
+             capacity: int) -> dict:
+    """Worker: one co-simulation into ``out`` (runs in a separate process)."""
+    from .run import RunOptions, apply_overrides, run_scenario
+    scenario = apply_overrides(load_scenario(scenario_path), algorithm=spec.algorithm,
+                               strategy_set=spec.strategy_set, selection=spec.selection)
+    options = RunOptions(engine=engine, capacity=capacity, fmu_dir=fmu_dir, progress=False)
+    summary, _ = run_scenario(scenario, Path(scenario_path).stem, out, options, overwrite=True)
+    return summary
+
+
+def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = None,
+                         workers: int = 2, engine: str = "fmu", fmu_dir: str | None = None,
+                         capacity: int = 20, progress: bool = True, specs: list[RunSpec] | None = None) -> list[dict]:
+    """Run every variant into ``out/runs/<name>`` and write the tables, figures and report."""
+    from .fmu_cache import ensure_fmus
+    from .results import prepare_output_dir
+    scenario_path = Path(scenario_path or packaged_scenario("lisowski2023_table1.toml"))
+    scenario = load_scenario(scenario_path)
+    if scenario.control is None:
+        raise InvalidInputError(f"{scenario_path}: the paper experiment needs a [control] table")
+    out = Path(out)
+    if (out / "results.csv").exists():
+        raise InvalidInputError(f"--out {out}: already holds an experiment (results.csv); "
+                                "choose another directory")
+    prepare_output_dir(out)
+    if engine == "fmu":
+        fmu_dir = str(Path(next(iter(ensure_fmus(capacity, fmu_dir).values()))).parent)
+    specs = specs or paper_runs()
+    runs_dir = out / "runs"
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    rows: list[dict] = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(specs), unit="run", desc="paper experiment")
+    context = multiprocessing.get_context("spawn")  # no FMU state inherited by a fork
+    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
+        futures = {pool.submit(_run_one, str(scenario_path), spec, str(runs_dir / spec.name),
+                               engine, fmu_dir, capacity): spec for spec in specs}
+        for future in as_completed(futures):
+            spec = futures[future]
+            summary = future.result()
+            rows.append(_row(spec, summary))
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    wall = time.perf_counter() - start
+    rows.sort(key=lambda r: (r["strategy_set"], r["algorithm"] != "NG", r["selection"]))
+    atomic_write_text(out / "results.csv", _csv(rows))
+    from .experiment_report import write_figures, write_reproduction
+    write_figures(out, scenario, rows, runs_dir)
+    write_reproduction(out, scenario_path, scenario, rows, wall, workers)
+    atomic_write_text(out / "experiment.json", json.dumps(
+        {"scenario": str(scenario_path), "runs": len(rows), "workers": workers, "engine": engine,
+         "wall_time_s": round(wall, 2)}, indent=2) + "\n")
+    return rows
+
+
+def _row(spec: RunSpec, summary: dict) -> dict:
+    return {"run": spec.name, "strategy_set": spec.strategy_set,
+            "n_strategies": STRATEGY_COUNT[spec.strategy_set], "algorithm": spec.algorithm,
+            "selection": spec.selection, "complete": summary["complete"],
+            "final_deviation_nm": summary["final_deviation_nm"],
+            "min_distance_nm": summary["min_distance_nm"], "ds_violations": summary["ds_violations"],
+            "decisions": summary["decisions"], "sim_time_s": summary["sim_time_s"],
+            "wall_time_s": summary["wall_time_s"]}
+
+
+def _csv(rows: list[dict]) -> str:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=RESULT_COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return buf.getvalue()
