@@ -38,6 +38,7 @@ UNIT_DEFINITIONS: dict[str, tuple[dict[str, int], dict[str, tuple[float, float]]
     "m/s": ({"m": 1, "s": -1}, {"kn": (3600.0 / 1852.0, 0.0)}),
     "rad/s": ({"rad": 1, "s": -1}, {"deg/s": (180.0 / math.pi, 0.0)}),
     "1/s": ({"s": -1}, {}),
+    "m2/s3": ({"m": 2, "s": -3}, {}),   # white-noise acceleration spectral density
     "1": ({}, {}),
 }
 DEFAULT_DISPLAY_UNIT = {"m": "nmi", "rad": "deg", "m/s": "kn", "rad/s": "deg/s", "s": None}

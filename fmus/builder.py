@@ -51,6 +51,10 @@ class FmuSpec:
 FMU_SPECS: tuple[FmuSpec, ...] = (
     FmuSpec("ShipDynamics", "ship_dynamics_slave", "ShipDynamicsSlave",
             ("numpy", "scipy", "control")),
+    FmuSpec("ArpaTracker", "arpa_tracker_slave", "ArpaTrackerSlave", ("numpy", "scipy", "filterpy"),
+            takes_capacity=True),
+    FmuSpec("GameController", "game_controller_slave", "GameControllerSlave", ("numpy", "scipy"),
+            takes_capacity=True),
 )
 
 

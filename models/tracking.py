@@ -19,17 +19,20 @@ Filter (per target, filterpy ``KalmanFilter``)
     measurements"). A missed scan is ``update(None)``: the prior becomes the posterior.
 
 Process noise tuning
-    ``q = 5e-4 m^2/s^3`` by default. That is lower than the usual 0.01–0.05 m^2/s^3 because the
+    ``q = 2e-4 m^2/s^3`` by default. That is far below the usual 0.01-0.05 m^2/s^3 because the
     IMO MSC.192(79) accuracy after 3 min (TCPA 0.5 min at TCPA ~ 21 min, true speed 0.5 kn) needs
-    the radial velocity known to ~0.1 m/s from range errors of sigma 46 m: the filter must
-    remember ~3 min of scans (q = 0.01 gives 0.3 m/s, see docs/tracker_accuracy.md). A low q makes
-    a target's manoeuvre slow to show, so a manoeuvre detector switches to
-    ``q_m = manoeuvre_process_noise`` (Bar-Shalom et al. §11.2–11.3, "noise level switching"):
-    the fading-memory sum of the normalised innovation squared ``eps = y^T S^-1 y``,
-    ``s_k = rho s_{k-1} + eps_k`` (rho = 0.8), is approximately ``chi^2_d / (1 + rho)`` with
-    ``d = n_z (1 + rho) / (1 - rho) = 18`` degrees of freedom; above ``manoeuvre_threshold``
-    (default: the 99.9 % point, 23.5) the filter uses ``q_m``, until ``s`` falls back below its
-    mean ``n_z / (1 - rho) = 10``.
+    the radial velocity to ~0.1 m/s (1 sigma) from range errors of sigma 46 m: the filter must
+    remember ~3 min of scans. With q = 1e-3 the 3-min TCPA already fails, with q = 0.01 the
+    velocity sigma is ~0.3 m/s (the measured table is docs/tracker_accuracy.md). A low q makes a
+    target's manoeuvre slow to show, so a manoeuvre detector switches to
+    ``q_m = manoeuvre_process_noise`` = 0.05 m^2/s^3 (Bar-Shalom et al. §11.2-11.3, "noise level
+    switching"): the fading-memory sum of the normalised innovation squared
+    ``eps = y^T S^-1 y``, ``s_k = rho s_{k-1} + eps_k`` (rho = 0.8), is approximately
+    ``chi^2_d / (1 + rho)`` with ``d = n_z (1 + rho) / (1 - rho) = 18`` degrees of freedom; above
+    ``manoeuvre_threshold`` (default: the 1 - 1e-5 point, 30.93; measured: one false alarm in
+    8 x 10^4 scans of a steady target) the filter uses ``q_m`` until ``s`` falls back below its mean
+    ``n_z / (1 - rho) = 10``. A 60 deg turn of a 10 kn target is then followed to within ~10 deg
+    of the new course 30-60 s after the turn (without the detector: ~45 deg and ~30 deg).
 
 Track management (per slot)
     Association is **by slot**: the simulation knows which target is which, so the measurement
@@ -60,7 +63,6 @@ Filters are stepped only on radar scans (every ``scan_period``, at the first obs
 after each scan time); :meth:`ArpaTracker.estimates` extrapolates the last filter state to any
 time along the estimated velocity (the filter's own prediction, without covariance).
 
->>> from navgame.models.sensors import SensorParameters
 >>> tracker = ArpaTracker(1, seed=3)
 >>> own = ShipFix(north=0.0, east=0.0, course=0.0, speed=5.0)
 >>> for i in range(8):
@@ -90,8 +92,8 @@ MANOEUVRE_MEMORY = 0.8
 MEASUREMENT_DIM = 2
 #: Mean of the fading NIS sum without manoeuvre, n_z / (1 - rho).
 NIS_SUM_MEAN = MEASUREMENT_DIM / (1.0 - MANOEUVRE_MEMORY)
-#: 99.9 % point of chi^2 with n_z (1+rho)/(1-rho) = 18 dof, divided by (1 + rho).
-DEFAULT_MANOEUVRE_THRESHOLD = 23.5069
+#: 1 - 1e-5 point of chi^2 with n_z (1+rho)/(1-rho) = 18 dof, divided by (1 + rho).
+DEFAULT_MANOEUVRE_THRESHOLD = 30.9349
 #: Floor on the converted measurement variance (m^2), keeps S invertible for noise-free radars.
 MIN_MEASUREMENT_VARIANCE = 1e-6
 #: Observations this close (s) before a scheduled scan time count as on it.
@@ -108,6 +110,7 @@ class TrackStatus(IntEnum):
     LOST = 4
 
 
+#: Statuses whose slot carries estimates (the others report zeros).
 ACTIVE_STATUSES = (TrackStatus.ACQUIRING, TrackStatus.TRACKED, TrackStatus.COASTING)
 
 
@@ -137,7 +140,7 @@ class TrackerParameters:
         DCPA/TCPA: the errors delta psi_k, delta V_k of Lisowski 2023, §4.2.
     """
 
-    process_noise: float = 5e-4
+    process_noise: float = 2e-4
     manoeuvre_process_noise: float = 0.05
     manoeuvre_threshold: float = DEFAULT_MANOEUVRE_THRESHOLD
     initial_velocity_sigma: float = knots_to_mps(15.0)
@@ -408,6 +411,9 @@ class ArpaTracker:
         ``first_scan_time + m * scan_period``, each at the first observation at or after its
         scheduled time (so observations coarser than the scan period scan every time).
         """
+        if self.first_scan_time is not None and time < self.own_time - SCAN_TIME_TOLERANCE:
+            raise ValueError(f"observation at t = {time!r} s is before the previous one at "
+                             f"t = {self.own_time!r} s (restore a saved state to go back)")
         self.own_fix, self.own_time = own, time
         if self.first_scan_time is None:
             self.first_scan_time = time
@@ -432,6 +438,9 @@ class ArpaTracker:
         self.own_motion.update(time, course, speed)
         target_north = np.asarray(target_north, float)
         target_east = np.asarray(target_east, float)
+        if target_north.shape != (self.capacity,) or target_east.shape != (self.capacity,):
+            raise ValueError(f"expected {self.capacity} target positions, got "
+                             f"{target_north.shape} north and {target_east.shape} east")
         radar = self.sensors.scan_radar(target_north - own.north, target_east - own.east,
                                         target_present)
         z_north = own.north + radar.range * np.cos(radar.bearing)
@@ -498,11 +507,10 @@ class ArpaTracker:
         rel_east = east - (self.own_fix.east + own_ve * own_age)
         range_, bearing = range_bearing(rel_north, rel_east)
         dcpa, tcpa = dcpa_tcpa(rel_north, rel_east, vnorth - own_vn, veast - own_ve)
+        per_slot = dict(north=north, east=east, vnorth=vnorth, veast=veast, range=range_,
+                        bearing=bearing, course=course, speed=speed, dcpa=dcpa, tcpa=tcpa)
         active = (self.status >= TrackStatus.ACQUIRING) & (self.status <= TrackStatus.COASTING)
-        def shown(values):
-            return np.where(active, values, 0.0)
-        return TrackEstimates(time=time, status=self.status.copy(), north=shown(north),
-                              east=shown(east), vnorth=shown(vnorth), veast=shown(veast),
-                              range=shown(range_), bearing=shown(bearing), course=shown(course),
-                              speed=shown(speed), dcpa=shown(dcpa), tcpa=shown(tcpa),
-                              own_course=own_course, own_speed=own_speed)
+        return TrackEstimates(time=time, status=self.status.copy(),
+                              own_course=own_course, own_speed=own_speed,
+                              **{name: np.where(active, values, 0.0)
+                                 for name, values in per_slot.items()})

@@ -1,0 +1,209 @@
+"""``GameController`` FMU: game (G) and non-game (NG) anti-collision control (Lisowski 2023, §3).
+
+The numerics are :class:`navgame.models.game.GameController` (risk matrix of eq. 6, matrix game
+by dual linear programming, eq. 7; non-game control, eq. 8); this slave maps FMI variables onto
+it. It decides at the first ``doStep`` (t = 0) and every ``decision_period`` after, from the
+inputs at the start of that step, and holds its outputs in between.
+
+Variables (SI; the capacity N of track slots is a build option, default 20):
+
+* inputs ``own.course``, ``own.speed``, ``own.north``, ``own.east`` (measured own ship) and per
+  slot k = 1 … N the ArpaTracker outputs ``track[k].status`` (Integer: 0 none, 1 acquiring,
+  2 tracked, 3 coasting, 4 lost), ``track[k].range``, ``.bearing``, ``.course``, ``.speed``,
+  ``.dcpa``, ``.tcpa``, ``.north``, ``.east``. Slots with status 2 or 3 are the targets. Each
+  target's position is taken as own position + (range, true bearing) and its velocity from its
+  true course and speed over ground; ``dcpa``/``tcpa``/``north``/``east`` are accepted for
+  wiring and diagnostics but not used: DCPA and TCPA are recomputed for every strategy pair.
+* parameters ``algorithm`` (Integer: 0 = game control G, 1 = non-game control NG),
+  ``selection`` (Integer: 0 = min-deviation, 1 = min-risk), the strategy progressions, D_s,
+  T_s, the weights of eq. (6), ``decision_period``, ``decision_horizon``, ``reference_course``
+  and ``advance_time``.
+* outputs ``course_order``, ``course_alteration`` (rad), ``game_value``, ``max_risk``,
+  ``most_dangerous_target`` (Integer: slot number 1 … N, 0 = none), ``acceptable`` (Boolean),
+  ``fallback_level`` (Integer: 0 acceptable strategy found, 1 fallback (a), 2 fallback (b)),
+  ``decision_count`` (Integer).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pythonfmu.variables import Boolean, Integer
+
+from navgame.fmus.base import FmuInputError, NavgameSlave
+from navgame.models.game import ALGORITHMS, SELECTIONS, ControllerParameters, GameController
+from navgame.models.risk import RiskWeights, TrackedSituation
+from navgame.models.strategies import StrategySet
+from navgame.models.units import minutes_to_s, nm_to_m
+
+STRATEGY_PARAMETERS = (
+    ("own_max_alteration", math.radians(60.0), "largest own alteration to starboard (Table 2 set E)"),
+    ("own_alteration_step", math.radians(5.0), "step of the own alterations 0 ... max"),
+    ("target_max_alteration", math.radians(60.0), "largest target alteration either way"),
+    ("target_alteration_step", math.radians(5.0), "step of the target alterations -max ... max"),
+)
+REAL_PARAMETERS = STRATEGY_PARAMETERS + (
+    ("safe_distance", nm_to_m(1.0), "safe passing distance D_s (m)"),
+    ("safe_time", minutes_to_s(6.0), "safe time T_s of eq. (6) (s)"),
+    ("weight_distance", 0.4, "weight c_d of DCPA in eq. (6)"),
+    ("weight_time", 0.4, "weight c_t of TCPA in eq. (6)"),
+    ("weight_range", 0.5, "weight c of the range D_k in eq. (6)"),
+    ("decision_period", 60.0, "time between decisions, the article's step time t_s (s)"),
+    ("decision_horizon", minutes_to_s(20.0), "pairs with TCPA beyond this do not constrain (s)"),
+    ("reference_course", 0.0, "course to keep when nothing threatens; alterations are relative to it"),
+    ("advance_time", 0.0, "own ship keeps its present course this long before the new one (s)"),
+)
+PARAMETER_UNITS = {"safe_distance": "m", "safe_time": "s", "decision_period": "s",
+                   "decision_horizon": "s", "advance_time": "s", "reference_course": "rad",
+                   **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
+INTEGER_PARAMETERS = (
+    ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),
+    ("selection", 0, "0 = min-deviation (smallest acceptable alteration), 1 = min-risk"),
+)
+OWN_INPUTS = (
+    ("own.course", "rad", "measured own course over ground"),
+    ("own.speed", "m/s", "measured own speed"),
+    ("own.north", "m", "measured own north position"),
+    ("own.east", "m", "measured own east position"),
+)
+TRACK_FIELDS = (
+    ("range", "m", "range D_k"),
+    ("bearing", "rad", "true bearing N_k"),
+    ("course", "rad", "true course over ground"),
+    ("speed", "m/s", "speed over ground"),
+    ("dcpa", "m", "DCPA on present courses (not used)"),
+    ("tcpa", "s", "TCPA on present courses (not used)"),
+    ("north", "m", "north position (not used)"),
+    ("east", "m", "east position (not used)"),
+)
+USED_TRACK_FIELDS = ("range", "bearing", "course", "speed")
+TRACK_STATUSES = range(5)          # 0 none, 1 acquiring, 2 tracked, 3 coasting, 4 lost
+USED_TRACK_STATUSES = (2, 3)       # tracked or coasting: the controller acts on these
+
+
+class GameControllerSlave(NavgameSlave):
+    """FMI 2.0 co-simulation slave of the game / non-game anti-collision controller."""
+
+    author = "navgame"
+    description = ("Anti-collision course controller: collision-risk matrix game by dual linear "
+                   "programming (G) or non-game control (NG), Lisowski 2023")
+    capacity = 20
+    state_attributes = ("controller",)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.controller: GameController | None = None
+        for name, start, text in REAL_PARAMETERS:
+            self.declare(name, "parameter", start, unit=PARAMETER_UNITS.get(name, "1"),
+                         description=text)
+        for name, start, text in INTEGER_PARAMETERS:
+            self.declare(name, "parameter", start, kind=Integer, description=text)
+        self.vr_own = [self.declare(name, "input", 0.0, unit=unit, description=text)
+                       for name, unit, text in OWN_INPUTS]
+        self.vr_status = []
+        self.vr_track: dict[str, list[int]] = {name: [] for name, *_ in TRACK_FIELDS}
+        for k in range(1, self.capacity + 1):
+            self.vr_status.append(self.declare(
+                f"track[{k}].status", "input", 0, kind=Integer,
+                description="0 none, 1 acquiring, 2 tracked, 3 coasting, 4 lost"))
+            for name, unit, text in TRACK_FIELDS:
+                self.vr_track[name].append(self.declare(f"track[{k}].{name}", "input", 0.0,
+                                                        unit=unit, description=text))
+        self._declare_outputs()
+
+    def _declare_outputs(self) -> None:
+        out = self.declare
+        self.vr_course_order = out("course_order", "output", 0.0, unit="rad",
+                                   description="ordered course, reference course + alteration")
+        self.vr_course_alteration = out("course_alteration", "output", 0.0, unit="rad",
+                                        description="chosen alteration from the reference course")
+        self.vr_game_value = out("game_value", "output", 0.0,
+                                 description="value of the risk game on the candidate strategies")
+        self.vr_max_risk = out("max_risk", "output", 0.0,
+                               description="risk of the most dangerous target, chosen strategy")
+        self.vr_most_dangerous = out("most_dangerous_target", "output", 0, kind=Integer,
+                                     description="track slot of the most dangerous target, 0 none")
+        self.vr_acceptable = out("acceptable", "output", True, kind=Boolean,
+                                 description="a strategy acceptable against every assumed "
+                                             "target strategy existed")
+        self.vr_fallback = out("fallback_level", "output", 0, kind=Integer,
+                               description="0 acceptable found, 1 fallback (a), 2 fallback (b)")
+        self.vr_decision_count = out("decision_count", "output", 0, kind=Integer,
+                                     description="decisions taken so far")
+
+    # -- parameters ------------------------------------------------------------------------
+    def controller_parameters(self) -> ControllerParameters:
+        """Validated model parameters from the FMU parameters (``ValueError`` names the field)."""
+        real = {name: float(self.value(name)) for name, *_ in REAL_PARAMETERS}
+        algorithm = int(self.value("algorithm"))
+        selection = int(self.value("selection"))
+        if algorithm not in range(len(ALGORITHMS)):
+            raise ValueError(f"algorithm = {algorithm}: must be 0 (G) or 1 (NG)")
+        if selection not in range(len(SELECTIONS)):
+            raise ValueError(f"selection = {selection}: must be 0 (min-deviation) or 1 (min-risk)")
+        strategies = StrategySet(*(real[name] for name, *_ in STRATEGY_PARAMETERS))
+        weights = RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"])
+        return ControllerParameters(
+            algorithm=ALGORITHMS[algorithm], selection=SELECTIONS[selection],
+            strategies=strategies, safe_distance=real["safe_distance"],
+            safe_time=real["safe_time"], weights=weights,
+            decision_period=real["decision_period"], decision_horizon=real["decision_horizon"],
+            reference_course=real["reference_course"], advance_time=real["advance_time"])
+
+    def initialize_model(self) -> None:
+        self.controller = GameController(self.controller_parameters())
+        self.publish()
+
+    # -- stepping --------------------------------------------------------------------------
+    def tracked_slots(self) -> list[int]:
+        """0-based slots whose track status is tracked or coasting (error on an unknown status)."""
+        values = self._values
+        slots = []
+        for k, vr in enumerate(self.vr_status):
+            status = int(values[vr])
+            if status not in TRACK_STATUSES:
+                raise FmuInputError(f"input track[{k + 1}].status = {status} is not 0 ... 4")
+            if status in USED_TRACK_STATUSES:
+                slots.append(k)
+        return slots
+
+    def situation(self, slots: list[int]) -> TrackedSituation:
+        """The tracked situation from the current inputs (targets in ``slots``, in order)."""
+        values = self._values
+        field = {name: np.array([values[self.vr_track[name][k]] for k in slots], dtype=float)
+                 for name in USED_TRACK_FIELDS}
+        for name in ("range", "speed"):
+            bad = np.flatnonzero(field[name] < 0.0)
+            if bad.size:
+                raise FmuInputError(f"input track[{slots[bad[0]] + 1}].{name} = "
+                                    f"{field[name][bad[0]]!r} is negative")
+        course, speed, north, east = (float(values[vr]) for vr in self.vr_own)
+        return TrackedSituation(
+            own_north=north, own_east=east, own_speed=speed, own_course=course,
+            target_north=north + field["range"] * np.cos(field["bearing"]),
+            target_east=east + field["range"] * np.sin(field["bearing"]),
+            target_speed=field["speed"], target_course=field["course"])
+
+    def step(self, current_time: float, step_size: float) -> None:
+        if not self.controller.is_due(current_time):
+            return                                                   # hold the last order
+        slots = self.tracked_slots()
+        decision = self.controller.update(current_time, self.situation(slots))
+        self.publish(slots if decision.most_dangerous is not None else None)
+
+    def publish(self, slots: list[int] | None = None) -> None:
+        """Copy the controller's order and last decision to the outputs."""
+        values = self._values
+        ctrl = self.controller
+        decision = ctrl.last_decision
+        values[self.vr_course_order] = ctrl.course_order
+        values[self.vr_decision_count] = ctrl.decision_count
+        if decision is None:
+            return
+        values[self.vr_course_alteration] = decision.course_alteration
+        values[self.vr_game_value] = decision.game_value
+        values[self.vr_max_risk] = decision.max_risk
+        values[self.vr_most_dangerous] = (0 if slots is None
+                                          else slots[decision.most_dangerous] + 1)
+        values[self.vr_acceptable] = bool(decision.acceptable)
+        values[self.vr_fallback] = decision.fallback_level

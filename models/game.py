@@ -1,0 +1,422 @@
+"""Game (G) and non-game (NG) control of the own ship (Lisowski 2023, §3, eqs. 7 and 8).
+
+**Matrix game.** The own ship (rows, minimiser) plays against the encountered objects (columns,
+maximiser) on the collision-risk matrix ``R`` (:mod:`navgame.models.risk`). The game's value in
+mixed strategies (eq. 7, ``Q^G = min_i max_j r_k``) and the own optimal mixed strategy ``p``
+solve the linear program (von Neumann's minimax theorem as an LP; e.g. Owen, *Game Theory*,
+§II.3)::
+
+    minimise  v   over (p, v)
+    subject to  Rᵀ p <= v 1,   Σ p = 1,   p >= 0
+
+solved by HiGHS (``scipy.optimize.linprog(method="highs")``). Its dual is the maximiser's LP
+``max w s.t. R q >= w 1, Σ q = 1, q >= 0``, so the targets' optimal mixed strategy is read off
+the same solve: ``q = −∂v/∂b_ub``, the HiGHS marginals of the inequality constraints. One LP per
+decision gives both players' strategies ("dual linear programming", article §3.1).
+
+Before the solve, columns that are weakly dominated for the maximiser (entrywise no larger than
+another column; exact duplicates keep the first) are dropped. This changes neither the value nor
+the own optimal strategies, and the dual gives them probability 0 (see
+:func:`dominated_columns`).
+
+**Non-game control** assumes that the targets keep their courses: one column per target,
+``Q^NG = min_i max_k r_k`` (eq. 8).
+
+**Decision** (DESIGN.md §4 steps 2–3). A pair (i, column) *constrains* when
+``0 <= TCPA <= decision_horizon``; own strategy i is *acceptable* when ``DCPA >= D_s`` for every
+constraining pair of every assumed column. Candidate rows, in order of fallback:
+
+====================  =======================================  =====================
+fallback level        G (all target strategies assumed)        NG (course keeping)
+====================  =======================================  =====================
+0                     acceptable against every column           acceptable
+1 (fallback a)        acceptable against course keeping (j₀)    —
+2 (fallback b)        all own strategies                        all own strategies
+====================  =======================================  =====================
+
+The game is solved on the candidate rows × assumed columns. Selection rule ``min-deviation``
+takes the candidate with the smallest alteration at level 0 and the game solution at levels
+1–2; ``min-risk`` always takes the game solution (restricted to the candidates). The game
+solution as a pure strategy is the candidate of highest probability, ties to the smaller
+alteration. Because G's level-0 and level-1 candidates are acceptable against course-keeping
+targets whenever any strategy is, G is never less safe than NG against targets that keep course,
+and with ``min-deviation`` G alters at least as much as NG whenever NG finds an acceptable
+strategy.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import linprog
+
+from .risk import RiskMatrix, RiskWeights, TrackedSituation, risk_matrix
+from .strategies import StrategySet, strategy_set
+from .units import minutes_to_s, nm_to_m, wrap_to_2pi
+
+ALGORITHMS = ("G", "NG")
+SELECTIONS = ("min-deviation", "min-risk")
+#: Probabilities closer than this count as tied (the smaller alteration wins).
+PROBABILITY_TIE = 1e-9
+#: A decision is due this fraction of a period early (communication steps accumulate round-off).
+GRID_TOLERANCE = 1e-6
+#: HiGHS options. Presolve only costs time on these small dense LPs (measured: 13 x 350 game
+#: 7.6 -> 5.6 ms, 13 x 1 game 2.5 -> 1.9 ms); the values agree with nashpy's support
+#: enumeration to ~1e-15 with the default feasibility tolerances either way.
+HIGHS_OPTIONS = {"presolve": False}
+
+
+class GameSolveError(RuntimeError):
+    """HiGHS did not return an optimal solution of the matrix game's LP."""
+
+
+def _readonly(array) -> np.ndarray:
+    array = np.array(array, dtype=float)
+    array.flags.writeable = False
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class GameSolution:
+    """Value and optimal mixed strategies of a zero-sum matrix game, row player minimising.
+
+    ``value = min_p max_q pᵀ R q``; ``row_strategy`` p (m,), ``column_strategy`` q (n,).
+    """
+
+    value: float
+    row_strategy: np.ndarray
+    column_strategy: np.ndarray
+
+
+def dominated_columns(matrix: np.ndarray) -> np.ndarray:
+    """Boolean mask of columns the maximiser can drop: weakly dominated or duplicates.
+
+    Column c is dropped when another column d has ``R[:, c] <= R[:, d]`` entrywise and is either
+    strictly larger somewhere or an identical column with a smaller index. Exactness: any
+    ``p`` with ``pᵀ R_d <= v`` for the kept columns also has ``pᵀ R_c <= pᵀ R_d <= v``, so the
+    value and the row player's optimal strategies are unchanged, and ``q`` extended with zeros
+    stays optimal. A cheap first pass drops every column whose largest entry is no larger than
+    the maximiser's guaranteed ``max_c min_i R[i, c]`` (dominated by that column), so the
+    pairwise test runs on few columns.
+    """
+    m, n = matrix.shape
+    drop = np.zeros(n, dtype=bool)
+    if n <= 1:
+        return drop
+    best = int(np.argmax(matrix.min(axis=0)))
+    drop = matrix.max(axis=0) <= matrix[:, best].min()
+    drop[best] = False
+    kept = np.flatnonzero(~drop)
+    sub = matrix[:, kept]
+    le = (sub[:, :, None] <= sub[:, None, :]).all(axis=0)        # le[c, d]: column c <= column d
+    lt = (sub[:, :, None] < sub[:, None, :]).any(axis=0)
+    earlier = np.arange(kept.size)[None, :] < np.arange(kept.size)[:, None]   # d before c
+    np.fill_diagonal(le, False)
+    dominated = (le & (lt | earlier)).any(axis=1)
+    drop[kept[dominated]] = True
+    return drop
+
+
+def _solve_lp(matrix: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """HiGHS solve of ``min v s.t. Rᵀp <= v1, Σp = 1, p >= 0``; returns ``(v, p, q)``."""
+    m, n = matrix.shape
+    c = np.zeros(m + 1)
+    c[-1] = 1.0                                                    # minimise v
+    a_ub = np.hstack([matrix.T, -np.ones((n, 1))])                  # Rᵀ p − v <= 0
+    a_eq = np.ones((1, m + 1))
+    a_eq[0, -1] = 0.0                                              # Σ p = 1
+    bounds = [(0.0, None)] * m + [(None, None)]
+    res = linprog(c, A_ub=a_ub, b_ub=np.zeros(n), A_eq=a_eq, b_eq=[1.0], bounds=bounds,
+                  method="highs", options=HIGHS_OPTIONS)
+    if res.status != 0:
+        raise GameSolveError(f"HiGHS: {res.message} (status {res.status}) on a {m} x {n} game")
+    p = _normalised(res.x[:m])
+    q = _normalised(-res.ineqlin.marginals)                        # dual: q = −∂v/∂b_ub
+    return float(res.fun), p, q
+
+
+def _normalised(weights: np.ndarray) -> np.ndarray:
+    """Clip solver round-off below 0 and rescale to a probability vector."""
+    weights = np.maximum(weights, 0.0)
+    return weights / weights.sum()
+
+
+def solve_matrix_game(matrix, reduce: bool = True) -> GameSolution:
+    """Solve the zero-sum game ``R`` (row player minimises) by the LP above (Lisowski 2023, eq. 7).
+
+    Parameters
+    ----------
+    matrix
+        Payoff ``R`` (m, n) to the column player, finite, m, n >= 1.
+    reduce
+        Drop dominated and duplicate columns before the LP (:func:`dominated_columns`); exact,
+        and the LP is then smaller. ``False`` solves the full LP.
+
+    Returns
+    -------
+    GameSolution
+        Value, own (row) and target (column) optimal mixed strategies.
+
+    Examples
+    --------
+    Matching pennies: value 0, both players mix evenly.
+
+    >>> s = solve_matrix_game([[1.0, -1.0], [-1.0, 1.0]])
+    >>> round(s.value, 9), [round(float(x), 9) for x in s.row_strategy]
+    (0.0, [0.5, 0.5])
+    """
+    matrix = np.asarray(matrix, dtype=float)
+    if matrix.ndim != 2 or 0 in matrix.shape:
+        raise ValueError(f"a matrix game needs a non-empty 2-D matrix, got shape {matrix.shape}")
+    if not np.isfinite(matrix).all():
+        raise ValueError("the game matrix contains non-finite entries")
+    keep = ~dominated_columns(matrix) if reduce else np.ones(matrix.shape[1], dtype=bool)
+    value, p, q_kept = _solve_lp(matrix[:, keep])
+    q = np.zeros(matrix.shape[1])
+    q[keep] = q_kept
+    return GameSolution(value=value, row_strategy=_readonly(p), column_strategy=_readonly(q))
+
+
+def pure_strategy(mixed: np.ndarray, candidates: np.ndarray) -> int:
+    """Index of the candidate of highest probability; ties (within 1e-9) to the lower index.
+
+    Rows are ordered by ascending alteration, so the tie goes to the smaller alteration.
+    """
+    weights = np.where(candidates, mixed, -np.inf)
+    return int(np.flatnonzero(weights >= weights.max() - PROBABILITY_TIE)[0])
+
+
+# -- acceptability -----------------------------------------------------------------------------
+def acceptable_strategies(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
+                          course_keeping_only: bool) -> np.ndarray:
+    """Own strategies (I,) acceptable against every assumed column (DESIGN.md §4 step 2).
+
+    A pair constrains when ``0 <= TCPA <= decision_horizon``; row i is acceptable when
+    ``DCPA >= D_s`` for all its constraining pairs (article eq. 3, ``D_min^k − D_s >= 0``).
+    """
+    dcpa = matrix.assumed(matrix.dcpa, course_keeping_only)
+    tcpa = matrix.assumed(matrix.tcpa, course_keeping_only)
+    constraining = (tcpa >= 0.0) & (tcpa <= decision_horizon)
+    return (~constraining | (dcpa >= safe_distance)).all(axis=1)
+
+
+def candidate_rows(algorithm: str, acceptable_all: np.ndarray,
+                   acceptable_keeping: np.ndarray) -> tuple[np.ndarray, int]:
+    """Candidate own strategies and fallback level (0, 1 = fallback a, 2 = fallback b)."""
+    if algorithm == "G" and acceptable_all.any():
+        return acceptable_all, 0
+    if acceptable_keeping.any():
+        return acceptable_keeping, 0 if algorithm == "NG" else 1
+    return np.ones_like(acceptable_keeping), 2
+
+
+# -- parameters and result -------------------------------------------------------------------
+@dataclass(frozen=True)
+class ControllerParameters:
+    """Parameters of game / non-game control (SI units).
+
+    Parameters
+    ----------
+    algorithm
+        ``"G"`` (game control, every target strategy assumed) or ``"NG"`` (targets keep course).
+    selection
+        ``"min-deviation"`` (default) or ``"min-risk"``.
+    strategies
+        Strategy set (Table 2 set E by default).
+    safe_distance, safe_time
+        ``D_s`` (m, default 1 nm) and ``T_s`` (s, default 6 min).
+    weights
+        ``c_d, c_t, c`` of eq. (6).
+    decision_period
+        The article's step time ``t_s`` (s, default 60): a new decision every period.
+    decision_horizon
+        A pair with TCPA beyond this (s, default 20 min) does not constrain acceptability.
+    reference_course
+        ``ψ_ref`` (rad): own alterations are relative to it.
+    advance_time
+        Own ship keeps its present course this long (s, default 0) before the evaluated new
+        course (:func:`navgame.models.risk.risk_matrix`).
+    """
+
+    algorithm: str = "G"
+    selection: str = "min-deviation"
+    strategies: StrategySet = field(default_factory=lambda: strategy_set("E"))
+    safe_distance: float = nm_to_m(1.0)
+    safe_time: float = minutes_to_s(6.0)
+    weights: RiskWeights = field(default_factory=RiskWeights)
+    decision_period: float = 60.0
+    decision_horizon: float = minutes_to_s(20.0)
+    reference_course: float = 0.0
+    advance_time: float = 0.0
+
+    def __post_init__(self):
+        if self.algorithm not in ALGORITHMS:
+            raise ValueError(f"algorithm = {self.algorithm!r} must be one of {ALGORITHMS}")
+        if self.selection not in SELECTIONS:
+            raise ValueError(f"selection = {self.selection!r} must be one of {SELECTIONS}")
+        for name in ("safe_distance", "safe_time", "decision_period", "decision_horizon"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} = {value!r} must be finite and > 0")
+        if not math.isfinite(self.reference_course):
+            raise ValueError(f"reference_course = {self.reference_course!r} must be finite")
+        if not (math.isfinite(self.advance_time) and self.advance_time >= 0.0):
+            raise ValueError(f"advance_time = {self.advance_time!r} must be finite and >= 0")
+
+    @property
+    def course_keeping_only(self) -> bool:
+        """NG assumes only the course-keeping column of each target."""
+        return self.algorithm == "NG"
+
+
+@dataclass(frozen=True, eq=False)
+class Decision:
+    """One decision of the controller, explaining itself.
+
+    Attributes
+    ----------
+    course_alteration
+        Chosen ``Δψ₀*`` (rad), relative to the reference course.
+    course_order
+        ``ψ_ref + Δψ₀*`` wrapped to [0, 2 pi).
+    strategy_index
+        0-based row of the chosen strategy.
+    game_value
+        Value of the game on the candidate rows × assumed columns (0 without targets).
+    own_strategy
+        Own optimal mixed strategy (I,), 0 outside the candidates.
+    target_strategy
+        Targets' optimal mixed strategy over the assumed columns, shape (K, J) for G and
+        (K, 1) for NG.
+    max_risk
+        Largest risk over the assumed columns for the chosen strategy.
+    most_dangerous
+        0-based index (into the situation's target arrays) of that target, ``None`` without
+        targets.
+    acceptable
+        Whether a strategy acceptable against every assumed column existed (level 0).
+    fallback_level
+        0 acceptable found, 1 fallback (a), 2 fallback (b).
+    candidates
+        Boolean mask (I,) of the rows the selection chose from.
+    """
+
+    course_alteration: float
+    course_order: float
+    strategy_index: int
+    game_value: float
+    own_strategy: np.ndarray
+    target_strategy: np.ndarray
+    max_risk: float
+    most_dangerous: int | None
+    acceptable: bool
+    fallback_level: int
+    candidates: np.ndarray
+
+
+# -- one decision ------------------------------------------------------------------------------
+def _no_threat_decision(params: ControllerParameters) -> Decision:
+    """No tracked targets: return to (or keep) the reference course."""
+    own_count = params.strategies.own_count
+    own = np.zeros(own_count)
+    own[0] = 1.0
+    columns = 1 if params.course_keeping_only else params.strategies.target_count
+    return Decision(course_alteration=0.0, course_order=wrap_to_2pi(params.reference_course),
+                    strategy_index=0, game_value=0.0, own_strategy=_readonly(own),
+                    target_strategy=_readonly(np.zeros((0, columns))), max_risk=0.0,
+                    most_dangerous=None, acceptable=True, fallback_level=0,
+                    candidates=np.ones(own_count, dtype=bool))
+
+
+def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
+    """Decide from a computed risk matrix (DESIGN.md §4 steps 2–4)."""
+    keeping_only = params.course_keeping_only
+    acceptable_keeping = acceptable_strategies(matrix, params.safe_distance,
+                                               params.decision_horizon, True)
+    acceptable_all = (acceptable_keeping if keeping_only else acceptable_strategies(
+        matrix, params.safe_distance, params.decision_horizon, False))
+    candidates, level = candidate_rows(params.algorithm, acceptable_all, acceptable_keeping)
+    game = matrix.game_matrix(keeping_only)
+    rows = np.flatnonzero(candidates)
+    solution = solve_matrix_game(game[rows])
+    own = np.zeros(game.shape[0])
+    own[rows] = solution.row_strategy
+    if params.selection == "min-deviation" and level == 0:
+        chosen = int(rows[0])                              # smallest acceptable alteration
+    else:
+        chosen = pure_strategy(own, candidates)
+    column = int(np.argmax(game[chosen]))
+    alteration = float(matrix.own_alterations[chosen])
+    return Decision(course_alteration=alteration,
+                    course_order=wrap_to_2pi(params.reference_course + alteration),
+                    strategy_index=chosen, game_value=solution.value,
+                    own_strategy=_readonly(own),
+                    target_strategy=_readonly(
+                        solution.column_strategy.reshape(matrix.shape[1], -1)),
+                    max_risk=float(game[chosen, column]),
+                    most_dangerous=matrix.column_target(column, keeping_only),
+                    acceptable=level == 0, fallback_level=level,
+                    candidates=np.array(candidates, dtype=bool))
+
+
+def decide(situation: TrackedSituation, params: ControllerParameters) -> Decision:
+    """One decision of game (G) or non-game (NG) control from the tracked situation.
+
+    Builds the risk matrix (eq. 6), the acceptable set, solves the game (eq. 7; eq. 8 for NG)
+    and applies the selection rule; see the module docstring.
+    """
+    if situation.target_count == 0:
+        return _no_threat_decision(params)
+    matrix = risk_matrix(situation, params.strategies, params.reference_course,
+                         params.safe_distance, params.safe_time, params.weights,
+                         params.advance_time)
+    return choose(matrix, params)
+
+
+# -- multi-stage controller ----------------------------------------------------------------------
+class GameController:
+    """Multi-stage game / non-game controller: decides every ``decision_period``, holds between.
+
+    The first call of :meth:`update` decides and anchors the decision grid; later decisions fall
+    at ``anchor + n · decision_period``. Until the first decision the order is the reference
+    course.
+
+    >>> ctrl = GameController(ControllerParameters(decision_period=60.0))
+    >>> quiet = TrackedSituation(0.0, 0.0, 6.0, 0.0, [], [], [], [])
+    >>> [ctrl.update(t, quiet) is not None for t in (0.0, 30.0, 60.0)]
+    [True, False, True]
+    >>> ctrl.decision_count
+    2
+    """
+
+    def __init__(self, params: ControllerParameters):
+        self.params = params
+        self.decision_count = 0
+        self.anchor_time: float | None = None
+        self.next_decision_time = -math.inf
+        self.last_decision: Decision | None = None
+
+    def is_due(self, time: float) -> bool:
+        """Whether a decision falls at ``time`` (tolerant to floating-point step accumulation)."""
+        return time >= self.next_decision_time - GRID_TOLERANCE * self.params.decision_period
+
+    @property
+    def course_order(self) -> float:
+        """The course order (rad) in force: the last decision's, or the reference course."""
+        if self.last_decision is None:
+            return wrap_to_2pi(self.params.reference_course)
+        return self.last_decision.course_order
+
+    def update(self, time: float, situation: TrackedSituation) -> Decision | None:
+        """Decide if a decision is due at ``time``; returns the new decision or ``None`` (hold)."""
+        if not self.is_due(time):
+            return None
+        if self.anchor_time is None:
+            self.anchor_time = float(time)
+        self.last_decision = decide(situation, self.params)
+        self.decision_count += 1
+        period = self.params.decision_period
+        periods_done = math.floor((time - self.anchor_time) / period + GRID_TOLERANCE)
+        self.next_decision_time = self.anchor_time + (periods_done + 1) * period
+        return self.last_decision

@@ -1,0 +1,241 @@
+"""Collision risk (Lisowski 2023, eq. 6) and the risk matrix of one decision (§3.1).
+
+The collision risk of the own ship and target k is the author's mean-square reference measure of
+the current situation ``CS(D_min^k, T_min^k, D_k)`` against the safe situation ``SS(D_s, T_s)``
+(Lisowski 2023, eq. 6; DESIGN.md §4)::
+
+    r_k = [ c_d (DCPA/D_s)^2 + c_t (TCPA/T_s)^2 + c (D_k/D_s)^2 ]^(-1/2)
+
+with ``DCPA = D_min^k``, ``TCPA = T_min^k``, ``D_k`` the present range, ``D_s`` the safe
+distance, ``T_s`` the safe time and weights ``c_d = c_t = 0.4, c = 0.5`` for dense traffic
+(article §3.1).
+
+The risk matrix ``R[r_k(Δψ₀ⁱ, Δψₖʲ)]`` has one row per own strategy and one column per pair
+(target k, target strategy j). Entry (i, (k, j)) is ``r_k`` with the own ship on
+``ψ_ref + Δψ₀ⁱ`` and target k on ``ψ_k + Δψₖʲ``, DCPA and TCPA computed for that pair with
+:func:`navgame.models.kinematics.dcpa_tcpa`, broadcast over own strategies × targets × target
+strategies in one call. Every tracked target counts for every pair (DESIGN.md §4 step 1): a
+target that recedes under a pair has DCPA = its present range and TCPA = 0.
+
+>>> round(float(collision_risk(1852.0, 360.0, 1852.0, 1852.0, 360.0)), 6)   # [0.4+0.4+0.5]^-1/2
+0.877058
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kinematics import dcpa_tcpa, velocity
+from .strategies import StrategySet
+
+#: Floor of the bracket of eq. (6), so that a collision now (DCPA = TCPA = D_k = 0) gives a
+#: large finite risk (1e6) instead of infinity: the LP and the FMU outputs stay finite.
+MIN_RISK_BRACKET = 1e-12
+
+
+@dataclass(frozen=True)
+class RiskWeights:
+    """Weights ``c_d`` (DCPA), ``c_t`` (TCPA) and ``c`` (range) of eq. (6), each in [0, 1].
+
+    The defaults are the article's values for concentrated traffic (§3.1); for greater distances
+    between objects it gives ``c_d = c_t = 0.5, c = 0.1``.
+    """
+
+    distance: float = 0.4
+    time: float = 0.4
+    range: float = 0.5
+
+    def __post_init__(self):
+        for name in ("distance", "time", "range"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value <= 1.0):
+                raise ValueError(f"weight_{name} = {value!r} must be in [0, 1]")
+        if self.distance + self.time + self.range <= 0.0:
+            raise ValueError("weight_distance, weight_time and weight_range are all 0: "
+                             "the collision risk (eq. 6) is undefined")
+
+
+def collision_risk(dcpa, tcpa, range_, safe_distance: float, safe_time: float,
+                   weights: RiskWeights = RiskWeights()):
+    """Collision risk ``r_k`` of eq. (6) (Lisowski 2023), broadcast over array arguments.
+
+    Parameters
+    ----------
+    dcpa, tcpa, range_
+        ``D_min^k`` (m), ``T_min^k`` (s) and present range ``D_k`` (m); arrays broadcast.
+    safe_distance, safe_time
+        ``D_s`` (m) and ``T_s`` (s), both > 0.
+    weights
+        ``c_d, c_t, c``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[c_d (DCPA/D_s)^2 + c_t (TCPA/T_s)^2 + c (D_k/D_s)^2]^(-1/2)``; the bracket is floored at
+        :data:`MIN_RISK_BRACKET`, so the risk is finite (at most 1e6).
+
+    Examples
+    --------
+    Everything at its safe value with the dense-traffic weights: ``(0.4 + 0.4 + 0.5)^(-1/2)``.
+
+    >>> round(float(collision_risk(1000.0, 600.0, 1000.0, 1000.0, 600.0)), 6)
+    0.877058
+    """
+    d = np.asarray(dcpa, float) / safe_distance
+    t = np.asarray(tcpa, float) / safe_time
+    rng = np.asarray(range_, float) / safe_distance
+    bracket = weights.distance * d * d + weights.time * t * t + weights.range * rng * rng
+    return 1.0 / np.sqrt(np.maximum(bracket, MIN_RISK_BRACKET))
+
+
+@dataclass(frozen=True)
+class TrackedSituation:
+    """The navigational situation at a decision, as the ARPA tracker sees it (SI units).
+
+    ``own_*`` are scalars; ``target_*`` are arrays of shape ``(K,)``, one entry per tracked
+    target (north/east in the local frame, speed and true course over ground).
+    ``own_course`` is the present course; it matters only with an advance time (see
+    :func:`risk_matrix`).
+    """
+
+    own_north: float
+    own_east: float
+    own_speed: float
+    own_course: float
+    target_north: np.ndarray
+    target_east: np.ndarray
+    target_speed: np.ndarray
+    target_course: np.ndarray
+
+    def __post_init__(self):
+        arrays = [np.array(getattr(self, f), dtype=float, ndmin=1) for f in
+                  ("target_north", "target_east", "target_speed", "target_course")]
+        if len({a.shape for a in arrays}) != 1 or arrays[0].ndim != 1:
+            raise ValueError("target_north, target_east, target_speed and target_course must be "
+                             "1-D arrays of one length")
+        for name, a in zip(("target_north", "target_east", "target_speed", "target_course"), arrays):
+            a.flags.writeable = False
+            object.__setattr__(self, name, a)
+        for name in ("own_north", "own_east", "own_speed", "own_course"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} = {getattr(self, name)!r} is not finite")
+        if not all(np.isfinite(a).all() for a in arrays):
+            raise ValueError("target state contains non-finite values")
+
+    @property
+    def target_count(self) -> int:
+        """Number ``K`` of tracked targets."""
+        return self.target_north.shape[0]
+
+    @property
+    def ranges(self) -> np.ndarray:
+        """Present ranges ``D_k`` (m) of the targets."""
+        return np.hypot(self.target_north - self.own_north, self.target_east - self.own_east)
+
+
+@dataclass(frozen=True, eq=False)
+class RiskMatrix:
+    """Risk, DCPA and TCPA of every (own strategy i, target k, target strategy j), shape (I, K, J).
+
+    The game's matrix is :meth:`game_matrix`: rows i, columns (k, j) with column index
+    ``k · J + j`` (all target strategies, game control G) or ``k`` (course keeping only,
+    non-game control NG).
+    """
+
+    risk: np.ndarray
+    dcpa: np.ndarray
+    tcpa: np.ndarray
+    ranges: np.ndarray
+    own_alterations: np.ndarray
+    target_alterations: np.ndarray
+    course_keeping_index: int
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(I, K, J)``."""
+        return self.risk.shape
+
+    def assumed(self, array: np.ndarray, course_keeping_only: bool) -> np.ndarray:
+        """``array`` (I, K, J) as the game's (I, columns) layout: all j, or j₀ only."""
+        if course_keeping_only:
+            return array[:, :, self.course_keeping_index]
+        return array.reshape(array.shape[0], -1)
+
+    def game_matrix(self, course_keeping_only: bool = False) -> np.ndarray:
+        """The risk matrix R of the game: (I, K·J) for G, (I, K) for NG (eq. 8)."""
+        return self.assumed(self.risk, course_keeping_only)
+
+    def column_target(self, column: int, course_keeping_only: bool = False) -> int:
+        """0-based target index k of game column ``column``."""
+        return int(column) if course_keeping_only else int(column) // self.shape[2]
+
+
+def _cpa_with_advance(rel_north, rel_east, own_v_now, own_v_new, target_v, advance_time):
+    """DCPA/TCPA when the own ship keeps its present velocity for ``advance_time`` (s), then turns.
+
+    The minimum distance is the smaller of the minimum over ``[0, t_a]`` (present own velocity)
+    and the CPA after ``t_a`` (new own velocity); targets take their strategy at once.
+    """
+    v1n, v1e = target_v[0] - own_v_now[0], target_v[1] - own_v_now[1]
+    _, t_free = dcpa_tcpa(rel_north, rel_east, v1n, v1e)
+    t1 = np.minimum(t_free, advance_time)
+    d1 = np.hypot(rel_north + v1n * t1, rel_east + v1e * t1)
+    pa_n, pa_e = rel_north + v1n * advance_time, rel_east + v1e * advance_time
+    d2, t2 = dcpa_tcpa(pa_n, pa_e, target_v[0] - own_v_new[0], target_v[1] - own_v_new[1])
+    first = d1 < d2
+    return np.where(first, d1, d2), np.where(first, t1, advance_time + t2)
+
+
+def risk_matrix(situation: TrackedSituation, strategies: StrategySet, reference_course: float,
+                safe_distance: float, safe_time: float, weights: RiskWeights = RiskWeights(),
+                advance_time: float = 0.0) -> RiskMatrix:
+    """The risk matrix ``R[r_k(Δψ₀ⁱ, Δψₖʲ)]`` of one decision (Lisowski 2023, §3.1, eq. 6).
+
+    Parameters
+    ----------
+    situation
+        Own and tracked-target state.
+    strategies
+        Own alterations ``Δψ₀ⁱ`` (relative to ``reference_course``) and target alterations
+        ``Δψₖʲ`` (relative to each target's course).
+    reference_course
+        ``ψ_ref`` (rad): own course i is ``ψ_ref + Δψ₀ⁱ``.
+    safe_distance, safe_time
+        ``D_s`` (m), ``T_s`` (s) of eq. (6).
+    weights
+        ``c_d, c_t, c`` of eq. (6).
+    advance_time
+        ``t_a`` (s, default 0): the own ship keeps its present course ``situation.own_course``
+        for ``t_a`` before sailing course i (finite turning, DESIGN.md §4); DCPA is then the
+        minimum distance over both legs, TCPA its time. 0 is the article's instant alteration.
+
+    Returns
+    -------
+    RiskMatrix
+        ``risk``, ``dcpa``, ``tcpa`` of shape ``(I, K, J)``; built by numpy broadcasting
+        (I, 1, 1) × (1, K, 1) × (1, K, J), no Python loop over strategies or targets.
+    """
+    if not (math.isfinite(advance_time) and advance_time >= 0.0):
+        raise ValueError(f"advance_time = {advance_time!r} s must be finite and >= 0")
+    own_course = reference_course + strategies.own_alterations[:, None, None]           # (I,1,1)
+    target_course = (situation.target_course[None, :, None]
+                     + strategies.target_alterations[None, None, :])                    # (1,K,J)
+    own_v = velocity(situation.own_speed, own_course)
+    target_v = velocity(situation.target_speed[None, :, None], target_course)
+    rel_north = (situation.target_north - situation.own_north)[None, :, None]          # (1,K,1)
+    rel_east = (situation.target_east - situation.own_east)[None, :, None]
+    if advance_time > 0.0:
+        own_v_now = velocity(situation.own_speed, situation.own_course)
+        dcpa, tcpa = _cpa_with_advance(rel_north, rel_east, own_v_now, own_v, target_v,
+                                       advance_time)
+    else:
+        dcpa, tcpa = dcpa_tcpa(rel_north, rel_east, target_v[0] - own_v[0],
+                               target_v[1] - own_v[1])
+    ranges = situation.ranges
+    risk = collision_risk(dcpa, tcpa, ranges[None, :, None], safe_distance, safe_time, weights)
+    return RiskMatrix(risk=risk, dcpa=dcpa, tcpa=tcpa, ranges=ranges,
+                      own_alterations=strategies.own_alterations,
+                      target_alterations=strategies.target_alterations,
+                      course_keeping_index=strategies.course_keeping_index)

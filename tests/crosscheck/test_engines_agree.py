@@ -1,0 +1,38 @@
+"""The fmu engine (FMUs through fmpy) and the inprocess engine (same slaves, no FMI) agree."""
+import numpy as np
+import pytest
+
+from navgame.orchestration.run import RunOptions, simulate
+from navgame.orchestration.scenario import load_scenario, packaged_scenario, scenario_from_dict
+
+
+def reduced_table1(n_targets=5, stop_time_s=900, strategy_set="D", algorithm="G"):
+    """Table 1 with its first targets only and a shorter run (for CI)."""
+    import tomllib
+    data = tomllib.loads(packaged_scenario("lisowski2023_table1.toml").read_text())
+    data["targets"] = data["targets"][:n_targets]
+    data["simulation"]["stop_time_s"] = stop_time_s
+    data["control"]["strategy_set"] = strategy_set
+    data["control"]["algorithm"] = algorithm
+    return scenario_from_dict(data, "reduced_table1")
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_fmu_and_inprocess_engines_give_the_same_trajectories(fmu_dir, algorithm):
+    scenario = reduced_table1(algorithm=algorithm)
+    fmu, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
+    inproc, _ = simulate(scenario, RunOptions(engine="inprocess", progress=False))
+    assert fmu.complete and inproc.complete, (fmu.error, inproc.error)
+    assert fmu.columns == inproc.columns
+    for axis in ("own.north", "own.east"):
+        assert np.max(np.abs(fmu.column(axis) - inproc.column(axis))) <= 1e-6
+    np.testing.assert_array_equal(fmu.values[:fmu.rows], inproc.values[:inproc.rows])
+    # the controller really decided (not a trivially straight run)
+    assert fmu.column("controller.decision_count")[-1] >= 14
+
+
+def test_demo_scenario_engines_agree(fmu_dir):
+    scenario = load_scenario(packaged_scenario("demo_two_ships.toml"))
+    fmu, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
+    inproc, _ = simulate(scenario, RunOptions(engine="inprocess", progress=False))
+    np.testing.assert_array_equal(fmu.values[:fmu.rows], inproc.values[:inproc.rows])

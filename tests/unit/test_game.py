@@ -1,0 +1,336 @@
+"""Matrix game by LP (eq. 7), degenerate games, selection rules of G and NG (eq. 8), controller."""
+import math
+
+import numpy as np
+import pytest
+
+from navgame.models.game import (ControllerParameters, GameController, acceptable_strategies,
+                                 decide, dominated_columns, pure_strategy, solve_matrix_game)
+from navgame.models.risk import RiskWeights, TrackedSituation, risk_matrix
+from navgame.models.strategies import StrategySet, strategy_set
+from navgame.models.units import knots_to_mps, nm_to_m
+
+DS = nm_to_m(1.0)
+
+
+def _check_optimal(matrix, solution, tol=1e-9):
+    """Both strategies are probability vectors and optimal: Rᵀp <= v <= Rq, pᵀRq = v."""
+    R = np.asarray(matrix, float)
+    p, q, v = solution.row_strategy, solution.column_strategy, solution.value
+    assert p.sum() == pytest.approx(1.0) and q.sum() == pytest.approx(1.0)
+    assert (p >= 0).all() and (q >= 0).all()
+    assert (R.T @ p <= v + tol).all() and (R @ q >= v - tol).all()
+    assert p @ R @ q == pytest.approx(v, abs=tol)
+
+
+# -- the LP on small games whose solution is known -------------------------------------------------
+def test_matching_pennies_mixes_evenly():
+    s = solve_matrix_game([[1.0, -1.0], [-1.0, 1.0]])
+    assert s.value == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(s.row_strategy, [0.5, 0.5])
+    np.testing.assert_allclose(s.column_strategy, [0.5, 0.5])
+
+
+def test_known_mixed_game():
+    # R = [[4, 1], [2, 3]], row minimises: p = (1/4, 3/4), q = (1/2, 1/2), v = 5/2.
+    s = solve_matrix_game([[4.0, 1.0], [2.0, 3.0]])
+    assert s.value == pytest.approx(2.5)
+    np.testing.assert_allclose(s.row_strategy, [0.25, 0.75])
+    np.testing.assert_allclose(s.column_strategy, [0.5, 0.5])
+
+
+@pytest.mark.parametrize("reduce", [True, False])
+def test_saddle_point(reduce):
+    # Row maxima 3, 4 -> minimiser's upper value 3 (row 0); column minima 1, 3 -> lower value 3
+    # (column 1): saddle point (0, 1), value 3, both pure.
+    R = [[1.0, 3.0], [2.0, 4.0]]
+    s = solve_matrix_game(R, reduce=reduce)
+    assert s.value == pytest.approx(3.0)
+    np.testing.assert_allclose(s.row_strategy, [1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(s.column_strategy, [0.0, 1.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("reduce", [True, False])
+def test_dominated_row_gets_no_weight(reduce):
+    # Row 1 >= row 0 everywhere: the minimiser never plays it; rows 0 and 2 form
+    # [[1, 2], [2, 1]] with value 1.5 and p = (1/2, 0, 1/2).
+    R = [[1.0, 2.0], [3.0, 4.0], [2.0, 1.0]]
+    s = solve_matrix_game(R, reduce=reduce)
+    assert s.value == pytest.approx(1.5)
+    np.testing.assert_allclose(s.row_strategy, [0.5, 0.0, 0.5], atol=1e-12)
+    _check_optimal(R, s)
+
+
+@pytest.mark.parametrize("reduce", [True, False])
+def test_one_row_game(reduce):
+    # 1 x n: the own ship has one strategy; the targets pick the largest risk.
+    R = [[0.2, 0.7, 0.4, 0.7]]
+    s = solve_matrix_game(R, reduce=reduce)
+    assert s.value == pytest.approx(0.7)
+    assert s.row_strategy.tolist() == [1.0]
+    assert s.column_strategy[[0, 2]].sum() == pytest.approx(0.0, abs=1e-12)
+    _check_optimal(R, s)
+
+
+@pytest.mark.parametrize("reduce", [True, False])
+def test_one_column_game(reduce):
+    # n x 1 (one target keeping course: eq. 8 with K = 1): the smallest risk.
+    R = [[0.5], [0.3], [0.9]]
+    s = solve_matrix_game(R, reduce=reduce)
+    assert s.value == pytest.approx(0.3)
+    np.testing.assert_allclose(s.row_strategy, [0.0, 1.0, 0.0], atol=1e-12)
+    assert s.column_strategy.tolist() == [1.0]
+
+
+@pytest.mark.parametrize("reduce", [True, False])
+def test_identical_columns_change_nothing(reduce):
+    # A stationary target gives J identical columns (its course does not matter).
+    base = np.array([[4.0, 1.0], [2.0, 3.0]])
+    R = base[:, [0, 0, 1, 1, 1]]
+    s = solve_matrix_game(R, reduce=reduce)
+    assert s.value == pytest.approx(2.5)
+    np.testing.assert_allclose(s.row_strategy, [0.25, 0.75])
+    assert s.column_strategy[:2].sum() == pytest.approx(0.5)
+    _check_optimal(R, s)
+
+
+def test_constant_matrix():
+    s = solve_matrix_game(np.full((3, 4), 0.25))
+    assert s.value == pytest.approx(0.25)
+    _check_optimal(np.full((3, 4), 0.25), s)
+
+
+def test_reduction_is_exact_on_random_games():
+    rng = np.random.default_rng(20231)
+    for _ in range(50):
+        R = rng.random((int(rng.integers(1, 8)), int(rng.integers(1, 30))))
+        R[:, rng.integers(0, R.shape[1])] = R.max() + 0.1 * rng.random(R.shape[0])
+        a, b = solve_matrix_game(R), solve_matrix_game(R, reduce=False)
+        assert a.value == pytest.approx(b.value, abs=1e-12)
+        _check_optimal(R, a)
+
+
+def test_dominated_columns_mask():
+    R = np.array([[1.0, 2.0, 2.0, 0.0, 3.0],
+                  [1.0, 1.0, 1.0, 5.0, 0.5]])
+    # col 0 <= col 1 (strictly in row 0); col 2 duplicates col 1 (later index dropped);
+    # cols 1, 3 and 4 are not comparable with each other.
+    assert dominated_columns(R).tolist() == [True, False, True, False, False]
+
+
+def test_invalid_matrices_are_refused():
+    with pytest.raises(ValueError, match="non-finite"):
+        solve_matrix_game([[1.0, math.nan]])
+    with pytest.raises(ValueError, match="non-empty"):
+        solve_matrix_game(np.zeros((0, 3)))
+
+
+def test_pure_strategy_ties_go_to_the_smaller_alteration():
+    candidates = np.array([True, True, True, True])
+    assert pure_strategy(np.array([0.1, 0.4, 0.4, 0.1]), candidates) == 1
+    assert pure_strategy(np.array([0.1, 0.4 - 1e-12, 0.4, 0.1]), candidates) == 1
+    assert pure_strategy(np.array([0.1, 0.4, 0.4, 0.1]), np.array([True, False, True, True])) == 2
+
+
+# -- selection rules on situations -----------------------------------------------------------------
+def _situation(targets, own_speed=12.0):
+    """targets: (speed kn, course deg, distance nm, bearing deg); own ship at the origin on 000."""
+    a = np.array(targets, dtype=float).reshape(-1, 4)
+    return TrackedSituation(
+        0.0, 0.0, knots_to_mps(own_speed), 0.0,
+        nm_to_m(a[:, 2]) * np.cos(np.radians(a[:, 3])),
+        nm_to_m(a[:, 2]) * np.sin(np.radians(a[:, 3])),
+        knots_to_mps(a[:, 0]), np.radians(a[:, 1]))
+
+
+HEAD_ON_6NM = [(12, 180, 6.0, 0)]                 # reciprocal course, dead ahead, TCPA 15 min
+HEAD_ON_AND_CROSSING = [(12, 180, 6.0, 0), (10, 270, 5.0, 45)]
+
+
+def _params(**kw):
+    kw.setdefault("strategies", strategy_set("D"))
+    return ControllerParameters(**kw)
+
+
+def test_no_target_keeps_the_reference_course():
+    d = decide(_situation([]), _params(reference_course=math.radians(30.0)))
+    assert d.course_alteration == 0.0 and d.course_order == pytest.approx(math.radians(30.0))
+    assert d.acceptable and d.fallback_level == 0 and d.most_dangerous is None
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+@pytest.mark.parametrize("targets", [
+    [(12, 180, 30.0, 0)],     # head-on but 30 nm away: TCPA 75 min, beyond the 20 min horizon
+    [(15, 180, 3.0, 180)],    # astern and running away: DCPA = range 3 nm > D_s under any pair
+    [(12, 0, 3.0, 90)],       # abeam, same course and speed: distance stays 3 nm
+])
+def test_no_threat_means_no_alteration(algorithm, targets):
+    # Every row is acceptable, so min-deviation takes the smallest alteration: 0.
+    d = decide(_situation(targets), _params(algorithm=algorithm))
+    assert d.course_alteration == 0.0 and d.acceptable and d.fallback_level == 0
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_head_on_target_gives_a_starboard_alteration(algorithm):
+    # Keeping course, the reciprocal target passes at DCPA 0 in 15 min (inside the horizon), so
+    # alteration 0 is not acceptable; the smallest acceptable alteration is to starboard and
+    # passes the target at no less than D_s under every assumed target strategy (course keeping
+    # for NG, all of them for G), while the next smaller alteration fails for some of them.
+    sit = _situation(HEAD_ON_6NM)
+    params = _params(algorithm=algorithm)
+    d = decide(sit, params)
+    assert d.course_alteration > 0.0 and d.acceptable and d.fallback_level == 0
+    m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
+    keeping_only = algorithm == "NG"
+    dcpa = m.assumed(m.dcpa, keeping_only)
+    constraining = m.assumed(m.tcpa, keeping_only) <= params.decision_horizon
+    assert (dcpa[d.strategy_index][constraining[d.strategy_index]] >= DS).all()
+    previous = d.strategy_index - 1
+    assert (dcpa[previous][constraining[previous]] < DS).any()
+    assert m.dcpa[0, 0, m.course_keeping_index] == pytest.approx(0.0, abs=1e-6)
+    assert d.course_order == pytest.approx(d.course_alteration)
+    assert d.most_dangerous == 0 and d.max_risk == pytest.approx(
+        m.game_matrix(algorithm == "NG")[d.strategy_index].max())
+
+
+@pytest.mark.parametrize("set_name", "ABCDE")
+@pytest.mark.parametrize("targets", [HEAD_ON_6NM, HEAD_ON_AND_CROSSING])
+def test_game_control_alters_at_least_as_much_as_non_game(set_name, targets):
+    # G's candidates (acceptable against every target strategy, else against course keeping)
+    # are a subset of NG's acceptable set, so the smallest / game-chosen one is >= NG's choice.
+    sit = _situation(targets)
+    g = decide(sit, _params(algorithm="G", strategies=strategy_set(set_name)))
+    ng = decide(sit, _params(algorithm="NG", strategies=strategy_set(set_name)))
+    assert ng.fallback_level == 0
+    assert g.course_alteration >= ng.course_alteration
+    assert g.fallback_level in (0, 1)
+
+
+def test_fallback_a_stays_safe_against_course_keeping_targets():
+    # Head-on at 3 nm with set D: every own strategy can be met by some target alteration of
+    # +-30 deg inside D_s, so nothing is acceptable against all columns; G falls back to the
+    # strategies acceptable against course-keeping targets and plays the game among them.
+    sit = _situation([(12, 180, 3.0, 0)])
+    params = _params(algorithm="G")
+    m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
+    assert not acceptable_strategies(m, DS, params.decision_horizon, False).any()
+    keeping = acceptable_strategies(m, DS, params.decision_horizon, True)
+    d = decide(sit, params)
+    assert (d.fallback_level, d.acceptable) == (1, False)
+    assert keeping[d.strategy_index] and d.candidates.tolist() == keeping.tolist()
+    assert d.own_strategy[~keeping].sum() == 0.0
+    assert d.strategy_index == pure_strategy(d.own_strategy, keeping)
+    ng = decide(sit, _params(algorithm="NG"))
+    assert ng.fallback_level == 0 and d.course_alteration >= ng.course_alteration
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_fallback_b_when_already_inside_the_safe_distance(algorithm):
+    # 0.5 nm ahead on a reciprocal course: no alteration passes at D_s = 1 nm any more.
+    d = decide(_situation([(12, 180, 0.5, 0)]), _params(algorithm=algorithm))
+    assert (d.fallback_level, d.acceptable) == (2, False)
+    assert d.candidates.all() and d.strategy_index == pure_strategy(d.own_strategy, d.candidates)
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_min_risk_plays_the_game_solution_on_the_acceptable_set(algorithm):
+    sit = _situation(HEAD_ON_AND_CROSSING)
+    d = decide(sit, _params(algorithm=algorithm, selection="min-risk"))
+    assert d.strategy_index == pure_strategy(d.own_strategy, d.candidates)
+    assert d.candidates[d.strategy_index]
+    dev = decide(sit, _params(algorithm=algorithm))
+    assert d.course_alteration >= dev.course_alteration   # min-deviation takes the smallest
+    assert d.fallback_level == dev.fallback_level
+
+
+def test_non_game_control_is_eq_8_min_max_over_targets():
+    # NG: one column per target (course keeping). With one target the game is n x 1, so the
+    # value is min_i r_k exactly, and min-risk plays that row.
+    sit = _situation([(10, 270, 5.0, 45)])
+    params = _params(algorithm="NG", selection="min-risk")
+    m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
+    R = m.game_matrix(course_keeping_only=True)
+    assert R.shape == (13, 1)
+    d = decide(sit, params)
+    acceptable = acceptable_strategies(m, DS, params.decision_horizon, True)
+    assert d.game_value == pytest.approx(R[acceptable, 0].min())
+    assert d.strategy_index == np.flatnonzero(acceptable)[np.argmin(R[acceptable, 0])]
+    assert d.target_strategy.shape == (1, 1)
+
+
+def test_non_game_bounds_of_the_mixed_value():
+    # Two targets, NG: max_k min_i r <= v <= min_i max_k r (minimax theorem bounds).
+    sit = _situation(HEAD_ON_AND_CROSSING)
+    params = _params(algorithm="NG", selection="min-risk")
+    d = decide(sit, params)
+    m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
+    R = m.game_matrix(True)[d.candidates]
+    assert R.min(axis=0).max() - 1e-12 <= d.game_value <= R.max(axis=1).min() + 1e-12
+
+
+def test_course_order_wraps_around_north():
+    d = decide(_situation(HEAD_ON_6NM), _params(reference_course=math.radians(350.0)))
+    assert 0.0 <= d.course_order < 2 * math.pi
+    assert d.course_order == pytest.approx(math.radians(350.0) + d.course_alteration - 2 * math.pi)
+
+
+def test_most_dangerous_target_is_the_largest_risk_of_the_chosen_row():
+    sit = _situation(HEAD_ON_AND_CROSSING + [(12, 0, 9.0, 180)])
+    params = _params(algorithm="G")
+    d = decide(sit, params)
+    m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
+    row = m.risk[d.strategy_index]                       # (K, J)
+    assert d.most_dangerous == int(np.unravel_index(np.argmax(row), row.shape)[0])
+    assert d.max_risk == pytest.approx(row.max())
+
+
+# -- parameters and the multi-stage controller -------------------------------------------------
+@pytest.mark.parametrize("field,value", [("algorithm", "X"), ("selection", "fastest"),
+                                         ("safe_distance", 0.0), ("safe_time", -1.0),
+                                         ("decision_period", math.nan),
+                                         ("decision_horizon", 0.0), ("advance_time", -5.0),
+                                         ("reference_course", math.inf)])
+def test_invalid_parameters_name_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        ControllerParameters(**{field: value})
+
+
+def test_controller_decides_every_period_and_holds_in_between():
+    ctrl = GameController(_params(decision_period=60.0))
+    sit = _situation(HEAD_ON_6NM)
+    assert ctrl.course_order == 0.0 and ctrl.last_decision is None
+    decided = [t for t in range(0, 181) if ctrl.update(float(t), sit) is not None]
+    assert decided == [0, 60, 120, 180] and ctrl.decision_count == 4
+    assert ctrl.course_order == pytest.approx(ctrl.last_decision.course_alteration)
+
+
+def test_controller_grid_tolerates_accumulated_step_round_off():
+    ctrl = GameController(_params(decision_period=1.0))
+    sit = _situation([])
+    t, decided = 0.0, []
+    for _ in range(31):
+        if ctrl.update(t, sit) is not None:
+            decided.append(round(t, 6))
+        t += 0.1                                          # 10 * 0.1 != 1.0 in binary
+    assert decided == [0.0, 1.0, 2.0, 3.0]
+
+
+def test_controller_skips_missed_grid_points_without_catching_up():
+    ctrl = GameController(_params(decision_period=60.0))
+    sit = _situation([])
+    assert [ctrl.update(t, sit) is not None for t in (0.0, 250.0, 260.0, 300.0)] == \
+        [True, True, False, True]
+
+
+def test_custom_weights_change_the_game_value():
+    sit = _situation(HEAD_ON_6NM)
+    a = decide(sit, _params())
+    b = decide(sit, _params(weights=RiskWeights(0.5, 0.5, 0.1)))
+    assert b.game_value > a.game_value                   # smaller range weight -> larger risk
+
+
+def test_custom_strategy_set_is_used():
+    s = StrategySet.from_degrees(90.0, 30.0, 0.0, 5.0)
+    d = decide(_situation(HEAD_ON_6NM), _params(strategies=s))
+    assert round(math.degrees(d.course_alteration)) in (30, 60, 90)
+    assert d.own_strategy.shape == (4,)

@@ -1,0 +1,72 @@
+"""Strategy sets: Table 2 of Lisowski 2023 exactly, custom progressions validated."""
+import math
+
+import numpy as np
+import pytest
+
+from navgame.models.strategies import STRATEGY_SETS, StrategySet, strategy_set
+
+# set: (own alterations deg, target alterations deg, n = i + j) from DESIGN.md §4 / article Table 2
+TABLE_2 = {
+    "A": ([0, 60], [-30, 0, 30], 5),
+    "B": ([0, 30, 60], [-30, 0, 30], 6),
+    "C": ([0, 20, 40, 60], [-30, 0, 30], 7),
+    "D": (list(range(0, 61, 5)), [-30, 0, 30], 16),
+    "E": (list(range(0, 61, 5)), list(range(-60, 61, 5)), 38),
+}
+
+
+@pytest.mark.parametrize("name", sorted(TABLE_2))
+def test_table_2_sets_exactly(name):
+    own_deg, target_deg, n = TABLE_2[name]
+    s = strategy_set(name)
+    np.testing.assert_allclose(np.rad2deg(s.own_alterations), own_deg, atol=1e-12)
+    np.testing.assert_allclose(np.rad2deg(s.target_alterations), target_deg, atol=1e-12)
+    assert (s.own_count, s.target_count, s.strategy_count) == (len(own_deg), len(target_deg), n)
+    assert s.name == name
+
+
+@pytest.mark.parametrize("name", sorted(TABLE_2))
+def test_zero_alterations_are_exact(name):
+    s = strategy_set(name)
+    assert s.own_alterations[0] == 0.0
+    assert s.target_alterations[s.course_keeping_index] == 0.0
+    assert np.all(np.diff(s.own_alterations) > 0) and np.all(np.diff(s.target_alterations) > 0)
+
+
+def test_set_e_is_13_by_25():
+    s = STRATEGY_SETS["E"]
+    assert (s.own_count, s.target_count) == (13, 25)
+
+
+def test_lookup_is_case_insensitive_and_rejects_unknown_names():
+    assert strategy_set(" d ") is STRATEGY_SETS["D"]
+    with pytest.raises(ValueError, match="strategy_set = 'F'"):
+        strategy_set("F")
+
+
+def test_custom_progression_in_degrees():
+    s = StrategySet.from_degrees(90.0, 15.0, 0.0, 10.0)
+    np.testing.assert_allclose(np.rad2deg(s.own_alterations), [0, 15, 30, 45, 60, 75, 90])
+    assert s.target_count == 1 and s.target_alterations.tolist() == [0.0]   # course keeping only
+
+
+def test_own_max_zero_leaves_only_the_reference_course():
+    s = StrategySet(0.0, math.radians(5.0), math.radians(30.0), math.radians(30.0))
+    assert s.own_alterations.tolist() == [0.0]
+
+
+@pytest.mark.parametrize("fields,name", [
+    ((math.radians(60), 0.0, 0.5, 0.5), "own_alteration_step"),
+    ((math.radians(60), -0.1, 0.5, 0.5), "own_alteration_step"),
+    ((math.radians(60), math.radians(7), 0.5, 0.5), "own_max_alteration"),      # 60/7 not whole
+    ((-0.1, 0.1, 0.5, 0.5), "own_max_alteration"),
+    ((4.0, 1.0, 0.5, 0.5), "own_max_alteration"),                                # > pi
+    ((math.nan, 0.1, 0.5, 0.5), "own_max_alteration"),
+    ((0.5, 0.5, 0.5, math.inf), "target_alteration_step"),
+    ((0.5, 0.5, 0.5, 0.2), "target_max_alteration"),
+    ((0.5, 0.5, 0.5, 0.0), "target_alteration_step"),
+])
+def test_invalid_progressions_name_the_field(fields, name):
+    with pytest.raises(ValueError, match=name):
+        StrategySet(*fields)
