@@ -37,7 +37,8 @@ from navgame.models.strategies import StrategySet
 from navgame.models.units import minutes_to_s, nm_to_m
 
 STRATEGY_PARAMETERS = (
-    ("own_max_alteration", math.radians(60.0), "largest own alteration to starboard (Table 2 set E)"),
+    ("own_max_alteration", math.radians(60.0),
+     "largest own alteration to starboard (Table 2 set E)"),
     ("own_alteration_step", math.radians(5.0), "step of the own alterations 0 ... max"),
     ("target_max_alteration", math.radians(60.0), "largest target alteration either way"),
     ("target_alteration_step", math.radians(5.0), "step of the target alterations -max ... max"),
@@ -50,7 +51,8 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
     ("weight_range", 0.5, "weight c of the range D_k in eq. (6)"),
     ("decision_period", 60.0, "time between decisions, the article's step time t_s (s)"),
     ("decision_horizon", minutes_to_s(20.0), "pairs with TCPA beyond this do not constrain (s)"),
-    ("reference_course", 0.0, "course to keep when nothing threatens; alterations are relative to it"),
+    ("reference_course", 0.0,
+     "course to keep when nothing threatens; alterations are relative to it"),
     ("advance_time", 0.0, "own ship keeps its present course this long before the new one (s)"),
 )
 PARAMETER_UNITS = {"safe_distance": "m", "safe_time": "s", "decision_period": "s",

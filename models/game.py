@@ -3,8 +3,8 @@
 **Matrix game.** The own ship (rows, minimiser) plays against the encountered objects (columns,
 maximiser) on the collision-risk matrix ``R`` (:mod:`navgame.models.risk`). The game's value in
 mixed strategies (eq. 7, ``Q^G = min_i max_j r_k``) and the own optimal mixed strategy ``p``
-solve the linear program (von Neumann's minimax theorem as an LP; e.g. Owen, *Game Theory*,
-§II.3)::
+solve the linear program (the minimax theorem written as a linear program; Dantzig, "A proof
+of the equivalence of the programming problem and the game problem", 1951)::
 
     minimise  v   over (p, v)
     subject to  Rᵀ p <= v 1,   Σ p = 1,   p >= 0
@@ -19,8 +19,9 @@ another column; exact duplicates keep the first) are dropped. This changes neith
 the own optimal strategies, and the dual gives them probability 0 (see
 :func:`dominated_columns`).
 
-**Non-game control** assumes that the targets keep their courses: one column per target,
-``Q^NG = min_i max_k r_k`` (eq. 8).
+**Non-game control** assumes that the targets keep their courses: one column per target, and
+with no adversary left the own ship minimises the risk of its most dangerous target in pure
+strategies, ``Q^NG = min_i max_k r_k`` (eq. 8, :func:`solve_pure_minimax`).
 
 **Decision** (DESIGN.md §4 steps 2–3). A pair (i, column) *constrains* when
 ``0 <= TCPA <= decision_horizon``; own strategy i is *acceptable* when ``DCPA >= D_s`` for every
@@ -34,14 +35,14 @@ fallback level        G (all target strategies assumed)        NG (course keepin
 2 (fallback b)        all own strategies                        all own strategies
 ====================  =======================================  =====================
 
-The game is solved on the candidate rows × assumed columns. Selection rule ``min-deviation``
-takes the candidate with the smallest alteration at level 0 and the game solution at levels
-1–2; ``min-risk`` always takes the game solution (restricted to the candidates). The game
+The game (G: the LP; NG: eq. 8) is solved on the candidate rows × assumed columns. Selection
+rule ``min-deviation`` takes the candidate with the smallest alteration at level 0 and the game
+solution at levels 1–2; ``min-risk`` always takes the game solution (restricted to the candidates). The game
 solution as a pure strategy is the candidate of highest probability, ties to the smaller
-alteration. Because G's level-0 and level-1 candidates are acceptable against course-keeping
-targets whenever any strategy is, G is never less safe than NG against targets that keep course,
-and with ``min-deviation`` G alters at least as much as NG whenever NG finds an acceptable
-strategy.
+alteration. G's level-0 and level-1 candidates are all acceptable against course-keeping
+targets, and G reaches level 2 only when no strategy is, so G is never less safe than NG
+against targets that keep course; with ``min-deviation`` G alters at least as much as NG
+whenever NG finds an acceptable strategy (G's candidates are a subset of NG's acceptable set).
 """
 from __future__ import annotations
 
@@ -65,6 +66,8 @@ GRID_TOLERANCE = 1e-6
 #: 7.6 -> 5.6 ms, 13 x 1 game 2.5 -> 1.9 ms); the values agree with nashpy's support
 #: enumeration to ~1e-15 with the default feasibility tolerances either way.
 HIGHS_OPTIONS = {"presolve": False}
+#: Largest number of columns for the pairwise dominance test (its cost grows as n² m).
+PAIRWISE_DOMINANCE_LIMIT = 64
 
 
 class GameSolveError(RuntimeError):
@@ -97,17 +100,19 @@ def dominated_columns(matrix: np.ndarray) -> np.ndarray:
     ``p`` with ``pᵀ R_d <= v`` for the kept columns also has ``pᵀ R_c <= pᵀ R_d <= v``, so the
     value and the row player's optimal strategies are unchanged, and ``q`` extended with zeros
     stays optimal. A cheap first pass drops every column whose largest entry is no larger than
-    the maximiser's guaranteed ``max_c min_i R[i, c]`` (dominated by that column), so the
-    pairwise test runs on few columns.
+    the maximiser's guaranteed ``max_c min_i R[i, c]`` (dominated by that column); the pairwise
+    test then runs on the survivors, unless more than :data:`PAIRWISE_DOMINANCE_LIMIT` survive
+    (it would cost more than it saves the LP).
     """
-    m, n = matrix.shape
-    drop = np.zeros(n, dtype=bool)
+    n = matrix.shape[1]
     if n <= 1:
-        return drop
+        return np.zeros(n, dtype=bool)
     best = int(np.argmax(matrix.min(axis=0)))
     drop = matrix.max(axis=0) <= matrix[:, best].min()
     drop[best] = False
     kept = np.flatnonzero(~drop)
+    if kept.size > PAIRWISE_DOMINANCE_LIMIT:
+        return drop
     sub = matrix[:, kept]
     le = (sub[:, :, None] <= sub[:, None, :]).all(axis=0)        # le[c, d]: column c <= column d
     lt = (sub[:, :, None] < sub[:, None, :]).any(axis=0)
@@ -142,6 +147,15 @@ def _normalised(weights: np.ndarray) -> np.ndarray:
     return weights / weights.sum()
 
 
+def _checked(matrix) -> np.ndarray:
+    matrix = np.asarray(matrix, dtype=float)
+    if matrix.ndim != 2 or 0 in matrix.shape:
+        raise ValueError(f"a matrix game needs a non-empty 2-D matrix, got shape {matrix.shape}")
+    if not np.isfinite(matrix).all():
+        raise ValueError("the game matrix contains non-finite entries")
+    return matrix
+
+
 def solve_matrix_game(matrix, reduce: bool = True) -> GameSolution:
     """Solve the zero-sum game ``R`` (row player minimises) by the LP above (Lisowski 2023, eq. 7).
 
@@ -166,16 +180,36 @@ def solve_matrix_game(matrix, reduce: bool = True) -> GameSolution:
     >>> round(s.value, 9), [round(float(x), 9) for x in s.row_strategy]
     (0.0, [0.5, 0.5])
     """
-    matrix = np.asarray(matrix, dtype=float)
-    if matrix.ndim != 2 or 0 in matrix.shape:
-        raise ValueError(f"a matrix game needs a non-empty 2-D matrix, got shape {matrix.shape}")
-    if not np.isfinite(matrix).all():
-        raise ValueError("the game matrix contains non-finite entries")
+    matrix = _checked(matrix)
     keep = ~dominated_columns(matrix) if reduce else np.ones(matrix.shape[1], dtype=bool)
     value, p, q_kept = _solve_lp(matrix[:, keep])
     q = np.zeros(matrix.shape[1])
     q[keep] = q_kept
     return GameSolution(value=value, row_strategy=_readonly(p), column_strategy=_readonly(q))
+
+
+def solve_pure_minimax(matrix) -> GameSolution:
+    """Non-game control (Lisowski 2023, eq. 8): ``min_i max_k r_k`` in pure strategies.
+
+    With the targets keeping course there is no adversary to randomise against: all K targets
+    are there at once, the risk of own strategy i is that of its most dangerous target,
+    ``max_k R[i, k]``, and the own ship takes the row minimising it (ties to the lower index,
+    the smaller alteration). The result is returned as a degenerate game solution: ``p`` is
+    that row, ``q`` its most dangerous column. (The *mixed* value of the same K-column matrix
+    can be smaller; the two agree when it has a saddle point.)
+
+    >>> s = solve_pure_minimax([[0.9, 0.2], [0.5, 0.6], [0.4, 0.7]])
+    >>> round(s.value, 12), s.row_strategy.tolist(), s.column_strategy.tolist()
+    (0.6, [0.0, 1.0, 0.0], [0.0, 1.0])
+    """
+    matrix = _checked(matrix)
+    worst = matrix.max(axis=1)
+    row = int(np.argmin(worst))
+    column = int(np.argmax(matrix[row]))
+    p, q = np.zeros(matrix.shape[0]), np.zeros(matrix.shape[1])
+    p[row], q[column] = 1.0, 1.0
+    return GameSolution(value=float(worst[row]), row_strategy=_readonly(p),
+                        column_strategy=_readonly(q))
 
 
 def pure_strategy(mixed: np.ndarray, candidates: np.ndarray) -> int:
@@ -283,12 +317,13 @@ class Decision:
     strategy_index
         0-based row of the chosen strategy.
     game_value
-        Value of the game on the candidate rows × assumed columns (0 without targets).
+        Value of the game on the candidate rows × assumed columns: the mixed value (eq. 7)
+        for G, ``min_i max_k r_k`` (eq. 8) for NG; 0 without targets.
     own_strategy
-        Own optimal mixed strategy (I,), 0 outside the candidates.
+        Own optimal mixed strategy (I,), 0 outside the candidates (NG: the eq. 8 row, pure).
     target_strategy
-        Targets' optimal mixed strategy over the assumed columns, shape (K, J) for G and
-        (K, 1) for NG.
+        Targets' optimal mixed strategy over the assumed columns, shape (K, J) for G; for NG
+        (K, 1), pure on the most dangerous target of the eq. 8 row.
     max_risk
         Largest risk over the assumed columns for the chosen strategy.
     most_dangerous
@@ -339,7 +374,8 @@ def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
     candidates, level = candidate_rows(params.algorithm, acceptable_all, acceptable_keeping)
     game = matrix.game_matrix(keeping_only)
     rows = np.flatnonzero(candidates)
-    solution = solve_matrix_game(game[rows])
+    solver = solve_pure_minimax if keeping_only else solve_matrix_game
+    solution = solver(game[rows])
     own = np.zeros(game.shape[0])
     own[rows] = solution.row_strategy
     if params.selection == "min-deviation" and level == 0:

@@ -110,12 +110,12 @@ class TrackedSituation:
     target_course: np.ndarray
 
     def __post_init__(self):
-        arrays = [np.array(getattr(self, f), dtype=float, ndmin=1) for f in
-                  ("target_north", "target_east", "target_speed", "target_course")]
+        names = ("target_north", "target_east", "target_speed", "target_course")
+        arrays = [np.array(getattr(self, name), dtype=float, ndmin=1) for name in names]
         if len({a.shape for a in arrays}) != 1 or arrays[0].ndim != 1:
             raise ValueError("target_north, target_east, target_speed and target_course must be "
                              "1-D arrays of one length")
-        for name, a in zip(("target_north", "target_east", "target_speed", "target_course"), arrays):
+        for name, a in zip(names, arrays):
             a.flags.writeable = False
             object.__setattr__(self, name, a)
         for name in ("own_north", "own_east", "own_speed", "own_course"):
@@ -123,6 +123,8 @@ class TrackedSituation:
                 raise ValueError(f"{name} = {getattr(self, name)!r} is not finite")
         if not all(np.isfinite(a).all() for a in arrays):
             raise ValueError("target state contains non-finite values")
+        if self.own_speed < 0.0 or (self.target_speed < 0.0).any():
+            raise ValueError("own_speed and target_speed must be >= 0")
 
     @property
     def target_count(self) -> int:

@@ -134,14 +134,15 @@ class StrategySet:
 
     @property
     def target_alterations(self) -> np.ndarray:
-        """Target alterations ``Δψₖʲ`` (rad), ascending, exactly 0 at :attr:`course_keeping_index`."""
+        """Target alterations ``Δψₖʲ`` (rad), ascending; exactly 0 at index ``j₀``."""
         m = self.course_keeping_index
         return (np.arange(2 * m + 1) - m) * self.target_alteration_step
 
 
 def _table2(name: str, own_max_deg: float, own_step_deg: float, target_max_deg: float,
             target_step_deg: float) -> StrategySet:
-    return StrategySet.from_degrees(own_max_deg, own_step_deg, target_max_deg, target_step_deg, name)
+    return StrategySet.from_degrees(own_max_deg, own_step_deg, target_max_deg, target_step_deg,
+                                    name)
 
 
 #: The strategy sets of the article's Table 2.

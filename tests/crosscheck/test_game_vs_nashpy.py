@@ -98,7 +98,8 @@ def test_value_and_strategies_agree_with_nashpy(start):
 def test_the_corpus_covers_the_required_shapes():
     shapes = {m.shape for m in GAME_LIST}
     assert len(GAME_LIST) >= 500
-    assert any(s[0] == 1 and s[1] > 1 for s in shapes) and any(s[1] == 1 and s[0] > 1 for s in shapes)
+    assert any(s[0] == 1 and s[1] > 1 for s in shapes)
+    assert any(s[1] == 1 and s[0] > 1 for s in shapes)
     assert (1, 1) in shapes
 
 

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from navgame.models.game import (ControllerParameters, GameController, acceptable_strategies,
-                                 decide, dominated_columns, pure_strategy, solve_matrix_game)
+                                 decide, dominated_columns, pure_strategy, solve_matrix_game,
+                                 solve_pure_minimax)
 from navgame.models.risk import RiskWeights, TrackedSituation, risk_matrix
 from navgame.models.strategies import StrategySet, strategy_set
 from navgame.models.units import knots_to_mps, nm_to_m
@@ -105,6 +106,15 @@ def test_reduction_is_exact_on_random_games():
     for _ in range(50):
         R = rng.random((int(rng.integers(1, 8)), int(rng.integers(1, 30))))
         R[:, rng.integers(0, R.shape[1])] = R.max() + 0.1 * rng.random(R.shape[0])
+        a, b = solve_matrix_game(R), solve_matrix_game(R, reduce=False)
+        assert a.value == pytest.approx(b.value, abs=1e-12)
+        _check_optimal(R, a)
+
+
+def test_reduction_is_exact_on_wide_games_beyond_the_pairwise_limit():
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        R = rng.random((6, 300))                      # most columns survive the first pass
         a, b = solve_matrix_game(R), solve_matrix_game(R, reduce=False)
         assert a.value == pytest.approx(b.value, abs=1e-12)
         _check_optimal(R, a)
@@ -258,14 +268,27 @@ def test_non_game_control_is_eq_8_min_max_over_targets():
     assert d.target_strategy.shape == (1, 1)
 
 
-def test_non_game_bounds_of_the_mixed_value():
-    # Two targets, NG: max_k min_i r <= v <= min_i max_k r (minimax theorem bounds).
+@pytest.mark.parametrize("selection", ["min-risk", "min-deviation"])
+def test_non_game_value_is_eq_8_in_pure_strategies(selection):
+    # NG with two targets present at once: the risk of row i is that of its most dangerous
+    # target, and the value is min_i max_k r_k over the candidates (no mixing against targets
+    # that simply keep course). The mixed value of the same matrix can only be smaller.
     sit = _situation(HEAD_ON_AND_CROSSING)
-    params = _params(algorithm="NG", selection="min-risk")
+    params = _params(algorithm="NG", selection=selection)
     d = decide(sit, params)
     m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
     R = m.game_matrix(True)[d.candidates]
-    assert R.min(axis=0).max() - 1e-12 <= d.game_value <= R.max(axis=1).min() + 1e-12
+    assert d.game_value == pytest.approx(R.max(axis=1).min(), rel=1e-15)
+    assert solve_matrix_game(R).value <= d.game_value + 1e-12
+    assert d.own_strategy.max() == 1.0 and d.target_strategy.shape == (2, 1)
+    if selection == "min-risk":
+        assert d.max_risk == pytest.approx(d.game_value)
+
+
+def test_pure_minimax_ties_go_to_the_smaller_alteration():
+    s = solve_pure_minimax([[0.5, 0.3], [0.2, 0.5], [0.5, 0.1]])   # every row max is 0.5
+    assert s.value == 0.5 and s.row_strategy.tolist() == [1.0, 0.0, 0.0]
+    assert s.column_strategy.tolist() == [1.0, 0.0]
 
 
 def test_course_order_wraps_around_north():

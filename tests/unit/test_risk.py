@@ -157,3 +157,5 @@ def test_situation_rejects_non_finite_and_ragged_input():
         TrackedSituation(0.0, 0.0, 6.0, 0.0, [1.0, 2.0], [0.0], [1.0], [0.0])
     with pytest.raises(ValueError, match="own_speed"):
         TrackedSituation(0.0, 0.0, math.inf, 0.0, [], [], [], [])
+    with pytest.raises(ValueError, match="target_speed"):
+        TrackedSituation(0.0, 0.0, 6.0, 0.0, [1.0], [0.0], [-1.0], [0.0])
