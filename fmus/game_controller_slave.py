@@ -45,6 +45,8 @@ STRATEGY_PARAMETERS = (
 )
 REAL_PARAMETERS = STRATEGY_PARAMETERS + (
     ("safe_distance", nm_to_m(1.0), "safe passing distance D_s (m)"),
+    ("safe_distance_margin", 0.0,
+     "added to D_s in the acceptability test only, for the ARPA's DCPA error (m)"),
     ("safe_time", minutes_to_s(6.0), "safe time T_s of eq. (6) (s)"),
     ("weight_distance", 0.4, "weight c_d of DCPA in eq. (6)"),
     ("weight_time", 0.4, "weight c_t of TCPA in eq. (6)"),
@@ -55,7 +57,8 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
      "course to keep when nothing threatens; alterations are relative to it"),
     ("advance_time", 0.0, "own ship keeps its present course this long before the new one (s)"),
 )
-PARAMETER_UNITS = {"safe_distance": "m", "safe_time": "s", "decision_period": "s",
+PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time": "s",
+                   "decision_period": "s",
                    "decision_horizon": "s", "advance_time": "s", "reference_course": "rad",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
 INTEGER_PARAMETERS = (
@@ -148,6 +151,7 @@ class GameControllerSlave(NavgameSlave):
         return ControllerParameters(
             algorithm=ALGORITHMS[algorithm], selection=SELECTIONS[selection],
             strategies=strategies, safe_distance=real["safe_distance"],
+            safe_distance_margin=real["safe_distance_margin"],
             safe_time=real["safe_time"], weights=weights,
             decision_period=real["decision_period"], decision_horizon=real["decision_horizon"],
             reference_course=real["reference_course"], advance_time=real["advance_time"])

@@ -260,6 +260,10 @@ class ControllerParameters:
         Strategy set (Table 2 set E by default).
     safe_distance, safe_time
         ``D_s`` (m, default 1 nm) and ``T_s`` (s, default 6 min).
+    safe_distance_margin
+        Added to ``D_s`` in the acceptability test only (m, default 0): the DCPA a decision
+        sees is an ARPA estimate, so a strategy whose estimated DCPA is just ``D_s`` passes
+        closer than ``D_s`` about half the time. The risk of eq. (6) keeps ``D_s``.
     weights
         ``c_d, c_t, c`` of eq. (6).
     decision_period
@@ -277,6 +281,7 @@ class ControllerParameters:
     selection: str = "min-deviation"
     strategies: StrategySet = field(default_factory=lambda: strategy_set("E"))
     safe_distance: float = nm_to_m(1.0)
+    safe_distance_margin: float = 0.0
     safe_time: float = minutes_to_s(6.0)
     weights: RiskWeights = field(default_factory=RiskWeights)
     decision_period: float = 60.0
@@ -295,6 +300,8 @@ class ControllerParameters:
                 raise ValueError(f"{name} = {value!r} must be finite and > 0")
         if not math.isfinite(self.reference_course):
             raise ValueError(f"reference_course = {self.reference_course!r} must be finite")
+        if not (math.isfinite(self.safe_distance_margin) and self.safe_distance_margin >= 0.0):
+            raise ValueError(f"safe_distance_margin = {self.safe_distance_margin!r} must be finite and >= 0")
         if not (math.isfinite(self.advance_time) and self.advance_time >= 0.0):
             raise ValueError(f"advance_time = {self.advance_time!r} must be finite and >= 0")
 
@@ -367,10 +374,10 @@ def _no_threat_decision(params: ControllerParameters) -> Decision:
 def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
     """Decide from a computed risk matrix (DESIGN.md §4 steps 2–4)."""
     keeping_only = params.course_keeping_only
-    acceptable_keeping = acceptable_strategies(matrix, params.safe_distance,
-                                               params.decision_horizon, True)
+    required = params.safe_distance + params.safe_distance_margin
+    acceptable_keeping = acceptable_strategies(matrix, required, params.decision_horizon, True)
     acceptable_all = (acceptable_keeping if keeping_only else acceptable_strategies(
-        matrix, params.safe_distance, params.decision_horizon, False))
+        matrix, required, params.decision_horizon, False))
     candidates, level = candidate_rows(params.algorithm, acceptable_all, acceptable_keeping)
     game = matrix.game_matrix(keeping_only)
     rows = np.flatnonzero(candidates)

@@ -107,6 +107,7 @@ class Control(_Strict):
     target_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
     selection: Literal["min-deviation", "min-risk"] = "min-deviation"
     safe_distance_nm: Annotated[float, Field(gt=0.0, le=20.0)] = 1.0
+    safe_distance_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.0
     safe_time_min: Annotated[float, Field(gt=0.0, le=240.0)] = 6.0
     decision_period_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 60.0
     decision_horizon_min: Annotated[float, Field(gt=0.0, le=600.0)] = 20.0

@@ -155,6 +155,7 @@ def controller_parameters(scenario: Scenario) -> dict:
         "target_max_alteration": deg_to_rad(target_max),
         "target_alteration_step": deg_to_rad(target_step),
         "safe_distance": nm_to_m(c.safe_distance_nm),
+        "safe_distance_margin": nm_to_m(c.safe_distance_margin_nm),
         "safe_time": minutes_to_s(c.safe_time_min),
         "weight_distance": c.weights.distance,
         "weight_time": c.weights.time,

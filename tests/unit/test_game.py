@@ -357,3 +357,19 @@ def test_custom_strategy_set_is_used():
     d = decide(_situation(HEAD_ON_6NM), _params(strategies=s))
     assert round(math.degrees(d.course_alteration)) in (30, 60, 90)
     assert d.own_strategy.shape == (4,)
+
+
+def test_safe_distance_margin_tightens_acceptability_only():
+    # A stationary target 1.02 nm to starboard of the track, 4 nm ahead: keeping course passes at
+    # 1.02 nm, acceptable for D_s = 1 nm; with a 0.05 nm margin it is not, so NG alters. The
+    # risk of eq. (6) is the same either way (it uses D_s).
+    situation = TrackedSituation(0.0, 0.0, knots_to_mps(12.0), 0.0,
+                                 [nm_to_m(4.0)], [nm_to_m(1.02)], [0.0], [0.0])
+    plain = decide(situation, ControllerParameters(algorithm="NG", strategies=strategy_set("D")))
+    margin = decide(situation, ControllerParameters(algorithm="NG", strategies=strategy_set("D"),
+                                                    safe_distance_margin=nm_to_m(0.05)))
+    assert plain.course_alteration == 0.0 and plain.acceptable
+    assert margin.course_alteration > 0.0 and margin.acceptable
+    assert math.isfinite(margin.max_risk)
+    with pytest.raises(ValueError, match="safe_distance_margin"):
+        ControllerParameters(safe_distance_margin=-1.0)
