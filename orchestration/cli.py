@@ -7,6 +7,7 @@ SIGINT/SIGTERM (partial results written).
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from pathlib import Path
 
@@ -59,6 +60,10 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS)
     experiment.add_argument("--fmu-dir", default=None)
     experiment.add_argument("--no-progress", action="store_true")
+    for name, handler in COMMANDS.items():
+        sub.choices[name].set_defaults(handler=handler)
+    for module_name in COMMAND_MODULES:
+        importlib.import_module(module_name).register(sub)
     return parser
 
 
@@ -114,13 +119,16 @@ def cmd_experiment(args) -> int:
 
 
 COMMANDS = {"build-fmus": cmd_build_fmus, "run": cmd_run, "experiment": cmd_experiment}
+#: Modules that add further subcommands: each has ``register(subparsers)``, which adds its
+#: parser(s) with ``set_defaults(handler=function(args) -> exit status)``.
+COMMAND_MODULES: tuple[str, ...] = ()
 
 
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return COMMANDS[args.command](args)
+        return args.handler(args)
     except InvalidInputError as exc:
         print(f"navgame: error: {exc}", file=sys.stderr)
         return EXIT_INVALID_INPUT
