@@ -27,3 +27,25 @@ def closest_approaches(own_north, own_east, target_north, target_east):
     d = distances(own_north, own_east, target_north, target_east)
     idx = np.argmin(d, axis=0)
     return d[idx, np.arange(d.shape[1])], idx
+
+
+#: Range rates above this (m/s) count as "not closing": a target on a parallel course at the
+#: same speed keeps its distance and has passed as far as it ever will.
+RANGE_RATE_TOLERANCE = 0.01
+
+
+def receding(own_north, own_east, own_vnorth, own_veast, target_north, target_east,
+             target_vnorth, target_veast):
+    """Whether each target is not closing: range rate ``(p . v)/|p| >= -tolerance``."""
+    p_n = np.asarray(target_north) - own_north
+    p_e = np.asarray(target_east) - own_east
+    v_n = np.asarray(target_vnorth) - own_vnorth
+    v_e = np.asarray(target_veast) - own_veast
+    distance = np.maximum(np.hypot(p_n, p_e), 1e-9)
+    return (p_n * v_n + p_e * v_e) / distance >= -RANGE_RATE_TOLERANCE
+
+
+def angle_difference(a, b):
+    """Smallest signed difference ``a - b`` of two angles (rad), in (-pi, pi]."""
+    d = np.mod(np.asarray(a) - np.asarray(b) + np.pi, 2 * np.pi) - np.pi
+    return np.where(d == -np.pi, np.pi, d)

@@ -60,6 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS)
     experiment.add_argument("--fmu-dir", default=None)
     experiment.add_argument("--no-progress", action="store_true")
+    experiment.add_argument("--control", action="append", default=[], metavar="KEY=VALUE",
+                            help="override a [control] key of the scenario for every run, e.g. "
+                                 "decision_horizon_min=30 (repeatable; VALUE is TOML)")
     for name, handler in COMMANDS.items():
         sub.choices[name].set_defaults(handler=handler)
     for module_name in COMMAND_MODULES:
@@ -106,7 +109,10 @@ def cmd_run(args) -> int:
 
 def cmd_experiment(args) -> int:
     from .experiment import run_paper_experiment
+    from .experiment import parse_control_overrides
+    overrides = parse_control_overrides(args.control)
     rows = run_paper_experiment(args.out, scenario_path=args.scenario, workers=args.workers,
+                                control_overrides=overrides,
                                 engine=args.engine, fmu_dir=args.fmu_dir, capacity=args.max_targets,
                                 progress=not args.no_progress and sys.stderr.isatty())
     failed = [r["run"] for r in rows if not r["complete"]]

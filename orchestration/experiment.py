@@ -27,7 +27,7 @@ STRATEGY_COUNT = {"A": 5, "B": 6, "C": 7, "D": 16, "E": 38}
 VARIANTS = (("NG", "min-deviation"), ("G", "min-deviation"), ("G", "min-risk"))
 RESULT_COLUMNS = ("run", "strategy_set", "n_strategies", "algorithm", "selection", "complete",
                   "final_deviation_nm", "min_distance_nm", "ds_violations", "decisions",
-                  "sim_time_s", "wall_time_s")
+                  "back_on_course", "all_targets_clear", "sim_time_s", "wall_time_s")
 
 
 @dataclass(frozen=True)
@@ -45,11 +45,38 @@ def paper_runs(variants=VARIANTS, sets=SETS) -> list[RunSpec]:
     return [RunSpec(s, a, sel) for s in sets for a, sel in variants]
 
 
+def parse_control_overrides(items: list[str]) -> dict:
+    """``["decision_horizon_min=30", ...]`` -> ``{"decision_horizon_min": 30}`` (values are TOML)."""
+    import tomllib
+    overrides = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise InvalidInputError(f"--control {item!r}: expected KEY=VALUE")
+        try:
+            overrides[key] = tomllib.loads(f"v = {value.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            raise InvalidInputError(f"--control {item!r}: {value!r} is not a TOML value") from None
+    return overrides
+
+
+def with_control_overrides(scenario: Scenario, overrides: dict, source: str = "--control") -> Scenario:
+    """The scenario with ``[control]`` keys replaced, validated like the file itself."""
+    if not overrides:
+        return scenario
+    from .scenario import scenario_from_dict
+    data = scenario.model_dump(exclude_none=True)
+    data["control"] = {**data.get("control", {}), **overrides}
+    return scenario_from_dict(data, source)
+
+
 def _run_one(scenario_path: str, spec: RunSpec, out: str, engine: str, fmu_dir: str | None,
-             capacity: int) -> dict:
+             capacity: int, control_overrides: dict) -> dict:
     """Worker: one co-simulation into ``out`` (runs in a separate process)."""
     from .run import RunOptions, apply_overrides, run_scenario
-    scenario = apply_overrides(load_scenario(scenario_path), algorithm=spec.algorithm,
+    scenario = with_control_overrides(load_scenario(scenario_path), control_overrides)
+    scenario = apply_overrides(scenario, algorithm=spec.algorithm,
                                strategy_set=spec.strategy_set, selection=spec.selection)
     options = RunOptions(engine=engine, capacity=capacity, fmu_dir=fmu_dir, progress=False)
     summary, _ = run_scenario(scenario, Path(scenario_path).stem, out, options, overwrite=True)
@@ -58,12 +85,14 @@ def _run_one(scenario_path: str, spec: RunSpec, out: str, engine: str, fmu_dir: 
 
 def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = None,
                          workers: int = 2, engine: str = "fmu", fmu_dir: str | None = None,
-                         capacity: int = 20, progress: bool = True, specs: list[RunSpec] | None = None) -> list[dict]:
+                         capacity: int = 20, progress: bool = True, specs: list[RunSpec] | None = None,
+                         control_overrides: dict | None = None) -> list[dict]:
     """Run every variant into ``out/runs/<name>`` and write the tables, figures and report."""
     from .fmu_cache import ensure_fmus
     from .results import prepare_output_dir
     scenario_path = Path(scenario_path or packaged_scenario("lisowski2023_table1.toml"))
-    scenario = load_scenario(scenario_path)
+    control_overrides = control_overrides or {}
+    scenario = with_control_overrides(load_scenario(scenario_path), control_overrides)
     if scenario.control is None:
         raise InvalidInputError(f"{scenario_path}: the paper experiment needs a [control] table")
     out = Path(out)
@@ -85,7 +114,7 @@ def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = 
     context = multiprocessing.get_context("spawn")  # no FMU state inherited by a fork
     with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
         futures = {pool.submit(_run_one, str(scenario_path), spec, str(runs_dir / spec.name),
-                               engine, fmu_dir, capacity): spec for spec in specs}
+                               engine, fmu_dir, capacity, control_overrides): spec for spec in specs}
         for future in as_completed(futures):
             spec = futures[future]
             summary = future.result()
@@ -99,10 +128,10 @@ def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = 
     atomic_write_text(out / "results.csv", _csv(rows))
     from .experiment_report import write_figures, write_reproduction
     write_figures(out, scenario, rows, runs_dir)
-    write_reproduction(out, scenario_path, scenario, rows, wall, workers)
+    write_reproduction(out, scenario_path, scenario, rows, wall, workers, control_overrides)
     atomic_write_text(out / "experiment.json", json.dumps(
         {"scenario": str(scenario_path), "runs": len(rows), "workers": workers, "engine": engine,
-         "wall_time_s": round(wall, 2)}, indent=2) + "\n")
+         "control_overrides": control_overrides, "wall_time_s": round(wall, 2)}, indent=2) + "\n")
     return rows
 
 
@@ -113,6 +142,8 @@ def _row(spec: RunSpec, summary: dict) -> dict:
             "final_deviation_nm": summary["final_deviation_nm"],
             "min_distance_nm": summary["min_distance_nm"], "ds_violations": summary["ds_violations"],
             "decisions": summary["decisions"], "sim_time_s": summary["sim_time_s"],
+            "back_on_course": summary.get("back_on_course"),
+            "all_targets_clear": summary.get("all_targets_clear"),
             "wall_time_s": summary["wall_time_s"]}
 
 

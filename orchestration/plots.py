@@ -18,12 +18,25 @@ from .system import OWN  # noqa: E402
 ALGORITHM_COLOURS = {"NG": "tab:green", "G": "tab:red", None: "tab:blue"}
 
 
+def encounter_limits(recording: Recording, target_names: list[str], margin_nm: float = 1.5):
+    """Axis limits (nm) around the own track and the targets' initial positions: the article's
+    figures show the encounter area, not where every target ends up after the run."""
+    east = [m_to_nm(recording.column(f"{OWN}.east"))]
+    north = [m_to_nm(recording.column(f"{OWN}.north"))]
+    east += [m_to_nm(recording.column(f"{n}.east")[:1]) for n in target_names]
+    north += [m_to_nm(recording.column(f"{n}.north")[:1]) for n in target_names]
+    east, north = np.concatenate(east), np.concatenate(north)
+    return ((east.min() - margin_nm, east.max() + margin_nm),
+            (north.min() - margin_nm, north.max() + margin_nm))
+
+
 def draw_trajectories(ax, recording: Recording, target_names: list[str], safe_distance_nm: float,
-                      colour: str = "tab:blue", label: str = "own ship", show_targets: bool = True):
+                      colour: str = "tab:blue", label: str = "own ship", show_targets: bool = True,
+                      linestyle: str = "-"):
     """Own track, target tracks and D_s circles around the targets at their closest approach."""
     own_n = m_to_nm(recording.column(f"{OWN}.north"))
     own_e = m_to_nm(recording.column(f"{OWN}.east"))
-    ax.plot(own_e, own_n, color=colour, lw=1.8, label=label)
+    ax.plot(own_e, own_n, color=colour, lw=1.8, label=label, ls=linestyle)
     ax.plot(own_e[0], own_n[0], "o", color=colour, ms=4)
     if not show_targets:
         return
@@ -47,7 +60,10 @@ def trajectory_figure(path: Path, recording: Recording, target_names: list[str],
     draw_trajectories(ax, recording, target_names, safe_distance_nm,
                       colour=ALGORITHM_COLOURS.get(algorithm, "tab:blue"),
                       label=f"own ship ({algorithm})" if algorithm else "own ship")
-    ax.set_aspect("equal", adjustable="datalim")
+    xlim, ylim = encounter_limits(recording, target_names)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("east (nm)")
     ax.set_ylabel("north (nm)")
     ax.set_title(title, fontsize=9)

@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from navgame.models.metrics import closest_approaches, cross_track_deviation
-from navgame.models.units import deg_to_rad, m_to_nm
+from navgame.models.kinematics import dcpa_tcpa, velocity
+from navgame.models.metrics import angle_difference, closest_approaches, cross_track_deviation, receding
+from navgame.models.units import deg_to_rad, m_to_nm, nm_to_m
 
 from .errors import InvalidInputError
 from .master import Recording
@@ -123,6 +124,7 @@ def summarise(scenario: Scenario, scenario_name: str, recording: Recording, engi
             "min_distance_by_target_nm": mins_nm,
             "ds_violations": int(sum(m < ds for m in mins_nm)),
         })
+        summary.update(_end_state(scenario, recording, names))
         if f"{CONTROLLER}.decision_count" in recording.columns:
             summary["decisions"] = int(recording.column(f"{CONTROLLER}.decision_count")[-1])
     summary.update({
@@ -136,6 +138,34 @@ def summarise(scenario: Scenario, scenario_name: str, recording: Recording, engi
         if isinstance(value, float) and not math.isfinite(value):
             summary[key] = None
     return summary
+
+
+#: "Back on the reference course": within this of it at the end of the run.
+BACK_ON_COURSE_TOLERANCE_DEG = 1.0
+
+
+def _end_state(scenario: Scenario, recording: Recording, names: list[str]) -> dict:
+    """Whether, at the end, every target is past and clear (opening, or its CPA on the present
+    courses at least D_s) and the own ship is back on its reference course: the condition under
+    which DESIGN.md §4 reads the final deviation."""
+    def last(column):
+        return float(recording.column(column)[-1])
+    own_n, own_e, own_course = last(f"{OWN}.north"), last(f"{OWN}.east"), last(f"{OWN}.course")
+    own_vn, own_ve = velocity(last(f"{OWN}.speed_over_ground"), own_course)
+    dt = recording.times[-1] - recording.times[-2] if recording.rows > 1 else 0.0
+    safe = nm_to_m(_safe_distance_nm(scenario))
+    clear = []
+    for name in names:
+        # the target's velocity from its last two samples (it may have manoeuvred)
+        n, e = recording.column(f"{name}.north"), recording.column(f"{name}.east")
+        vn, ve = ((n[-1] - n[-2]) / dt, (e[-1] - e[-2]) / dt) if dt > 0 else (0.0, 0.0)
+        opening = bool(receding(own_n, own_e, own_vn, own_ve, n[-1], e[-1], vn, ve))
+        dcpa, _ = dcpa_tcpa(n[-1] - own_n, e[-1] - own_e, vn - own_vn, ve - own_ve)
+        clear.append(opening or float(dcpa) >= safe)
+    reference = deg_to_rad(scenario.own_ship.course_deg)
+    off = float(np.degrees(abs(angle_difference(own_course, reference))))
+    return {"all_targets_clear": all(clear), "back_on_course": off <= BACK_ON_COURSE_TOLERANCE_DEG,
+            "final_course_deg": float(np.degrees(own_course))}
 
 
 def write_results(out: Path, recording: Recording, summary: dict) -> None:
