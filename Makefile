@@ -6,6 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 NAVGAME := $(VENV)/bin/navgame
 OUT ?= results
+STAMP := $(shell date +%Y%m%d-%H%M%S)
 
 .PHONY: paper demo test fmus benchmarks clean
 
@@ -19,13 +20,14 @@ fmus: $(VENV)/.installed
 	$(NAVGAME) build-fmus --out build/fmus
 
 paper: fmus
-	$(NAVGAME) run scenarios/demo_two_ships.toml --fmu-dir build/fmus --out $(OUT)/demo_two_ships --overwrite
+	$(NAVGAME) experiment paper --fmu-dir build/fmus --out $(OUT)/paper-$(STAMP)
+	@echo "Open $(OUT)/paper-$(STAMP)/REPRODUCTION.md (claims vs measurement), results.csv and figure_set_*.png"
 
 demo: fmus
-	$(NAVGAME) run scenarios/demo_two_ships.toml --fmu-dir build/fmus --out $(OUT)/demo_two_ships --overwrite
+	$(NAVGAME) run scenarios/demo_two_ships.toml --fmu-dir build/fmus --out $(OUT)/demo-$(STAMP)
 
 test: fmus
 	$(PY) -m pytest
 
 clean:
-	rm -rf build $(OUT)
+	rm -rf build   # results are never deleted by make

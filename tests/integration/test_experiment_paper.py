@@ -1,0 +1,41 @@
+"""``navgame experiment paper`` end to end on a reduced Table 1 (the real CLI, fmu engine)."""
+import csv
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_paper_experiment_writes_table_figures_and_report(tmp_path, fmu_dir):
+    text = (ROOT / "scenarios" / "lisowski2023_table1.toml").read_text()
+    head, *blocks = text.split("[[targets]]")
+    scenario = tmp_path / "reduced.toml"
+    scenario.write_text(head.replace("stop_time_s = 5400", "stop_time_s = 600")
+                        + "".join("[[targets]]" + b for b in blocks[:4]))
+    assert len(tomllib.loads(scenario.read_text())["targets"]) == 4
+    out = tmp_path / "paper"
+    proc = subprocess.run([sys.executable, "-m", "navgame.orchestration.cli", "experiment", "paper",
+                           "--scenario", str(scenario), "--out", str(out), "--fmu-dir", str(fmu_dir),
+                           "--control", "decision_horizon_min=25"],
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    assert len(rows) == 15
+    assert {(r["strategy_set"], r["algorithm"], r["selection"]) for r in rows} == {
+        (s, a, sel) for s in "ABCDE" for a, sel in (("NG", "min-deviation"), ("G", "min-deviation"),
+                                                   ("G", "min-risk"))}
+    assert all(r["complete"] == "True" for r in rows)
+    assert {r["n_strategies"] for r in rows} == {"5", "6", "7", "16", "38"}
+    for s in "ABCDE":
+        assert (out / f"figure_set_{s}.png").stat().st_size > 20_000
+    assert (out / "deviation_vs_strategies.png").exists()
+    report = (out / "REPRODUCTION.md").read_text()
+    assert "decision_horizon_min = 25" in report and "G deviates 200-300 %" in report
+    # a second experiment into the same folder is refused, the first is kept
+    again = subprocess.run([sys.executable, "-m", "navgame.orchestration.cli", "experiment", "paper",
+                            "--scenario", str(scenario), "--out", str(out), "--fmu-dir", str(fmu_dir)],
+                           capture_output=True, text=True, timeout=300)
+    assert again.returncode == 2 and "already holds an experiment" in again.stderr
+    assert len(list(csv.DictReader((out / "results.csv").open()))) == 15
