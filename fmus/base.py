@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import copy
 import math
+import operator
 import pickle
 from typing import Any
 from xml.etree.ElementTree import Element, SubElement
@@ -67,7 +68,12 @@ class NavgameSlave(Fmi2Slave):
         self._units: dict[int, tuple[str, str | None]] = {}
         self._real_inputs: list[int] = []
         self._name_to_vr: dict[str, int] = {}
+        self._pick_inputs = None
         self.ready = False
+        self._vr_fault_time = self.declare(
+            "fault_step_error_time", "parameter", -1.0, unit="s", display_unit=None,
+            description="test hook: from this time on doStep fails with an error status "
+                        "(negative = never); for fault-injection tests of host tools")
 
     # -- declaration -------------------------------------------------------------------------
     def declare(self, name: str, causality: str, start: Any, *, unit: str = "1",
@@ -156,6 +162,9 @@ class NavgameSlave(Fmi2Slave):
                      f"initialisation", Fmi2Status.error)
             return False
         try:
+            fault_time = self._values[self._vr_fault_time]
+            if 0.0 <= fault_time <= current_time:
+                raise RuntimeError(f"injected fault (fault_step_error_time = {fault_time:g} s)")
             self.check_finite_inputs(current_time)
             self.step(current_time, step_size)
         except Exception as exc:
@@ -164,8 +173,21 @@ class NavgameSlave(Fmi2Slave):
         return True
 
     def check_finite_inputs(self, current_time: float) -> None:
-        """Refuse NaN/inf at any Real input: the model never computes with them."""
+        """Refuse NaN/inf at any Real input: the model never computes with them.
+
+        Fast path: the sum of the inputs is finite when every input is (one C-level pass);
+        only when it is not are the inputs searched one by one (an overflowing sum of finite
+        values is then let through).
+        """
         values = self._values
+        vrs = self._real_inputs
+        if not vrs:
+            return
+        if self._pick_inputs is None:
+            self._pick_inputs = (operator.itemgetter(*vrs) if len(vrs) > 1
+                                 else lambda v, i=vrs[0]: (v[i],))
+        if math.isfinite(sum(self._pick_inputs(values))):
+            return
         for vr in self._real_inputs:
             value = values[vr]
             if not math.isfinite(value):

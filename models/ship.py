@@ -165,6 +165,15 @@ class NomotoShip:
             s.north += v * n * h * math.cos(s.heading)
             s.east += v * n * h * math.sin(s.heading)
             return
+        x1, x2 = self.controller_state
+        if (fixed_rudder is None and x1 == 0.0 and x2 == 0.0 and s.yaw_rate == 0.0
+                and s.rudder_angle == 0.0 and wrap_to_pi(course_order - s.heading) == 0.0):
+            # Exact equilibrium (on the ordered course, no rudder, no yaw, no controller memory):
+            # every derivative is zero, so the step is straight-line kinematics. Ships that keep
+            # their course never leave this state.
+            s.north += v * n * h * math.cos(s.heading)
+            s.east += v * n * h * math.sin(s.heading)
+            return
         k = self.params.nomoto_gain
         t = self.params.nomoto_time_constant
         decay = self._decay
@@ -174,12 +183,15 @@ class NomotoShip:
         b11, b12, b13, b21, b22, b23 = self._bd
         c1, c2 = self._cd
         kp = self._dd[0]
-        x1, x2 = self.controller_state
         psi, r, delta = s.heading, s.yaw_rate, s.rudder_angle
         north, east = s.north, s.east
         command = self.rudder_command
+        pi, two_pi = math.pi, 2.0 * math.pi
         for _ in range(n):
-            error = wrap_to_pi(course_order - psi)
+            # course error wrapped to (-pi, pi] inline (a function call per substep costs ~25 %)
+            error = (course_order - psi + pi) % two_pi - pi
+            if error == -pi:
+                error = pi
             if fixed_rudder is None:
                 # Autopilot output: delta_c = C x + D u, with u = [e, r, w] and D = [Kp, 0, 0].
                 command = c1 * x1 + c2 * x2 + kp * error

@@ -97,6 +97,9 @@ class JacobiMaster:
             inputs[con.target][dst.type].append((dst.value_reference, src))
         self.probe_slots = [slot_of(p.component, p.variable) for p in self.system.probes]
         self.n_slots = len(slots)
+        self.slot_names = [""] * len(slots)
+        for (component, variable), slot in slots.items():
+            self.slot_names[slot] = f"{component}.{variable}"
 
         self._out_ports = {name: [_Port(kind, tuple(vr for vr, _ in items), tuple(s for _, s in items))
                                   for kind, items in per_type.items() if items]
@@ -139,6 +142,12 @@ class JacobiMaster:
             component = self.components[name]
             for port in ports:
                 component.set_values(port.kind, port.vrs, port.pick(buffer))
+
+    def _non_finite_sources(self, buffer: list) -> str:
+        """Which outputs hold a non-finite value now (to name the producer of a bad value)."""
+        bad = [self.slot_names[i] for i, value in enumerate(buffer)
+               if isinstance(value, float) and not math.isfinite(value)]
+        return f" (non-finite output(s): {', '.join(bad[:5])})" if bad else ""
 
     def run(self, progress=None, should_stop=None) -> Recording:
         """Initialise every component and step the system to its stop time.
@@ -197,7 +206,7 @@ class JacobiMaster:
                 progress(n)
             return recording
         except NavgameError as exc:
-            recording.error = str(exc)
+            recording.error = str(exc) + self._non_finite_sources(buffer)
             if isinstance(exc, InvalidInputError):
                 raise
             return recording

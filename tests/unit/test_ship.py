@@ -138,3 +138,19 @@ def test_step_that_is_not_a_multiple_of_internal_step_is_refused():
     ship = NomotoShip(ShipParameters.mariner(SPEED_12KN))
     with pytest.raises(ValueError, match="multiple"):
         ship.advance(0.25, 0.0)
+
+
+def test_an_order_exactly_astern_turns_to_starboard():
+    # course error of exactly pi is wrapped to +pi (the interval is (-pi, pi]): starboard.
+    ship = NomotoShip(ShipParameters.mariner(SPEED_12KN))
+    ship.advance(10.0, math.pi)
+    assert ship.state.rudder_angle > 0.0
+
+
+def test_course_keeping_ship_moves_exactly_on_its_line():
+    ship = NomotoShip(ShipParameters.mariner(SPEED_12KN), ShipState(heading=math.radians(33.0)))
+    for _ in range(100):
+        ship.advance(1.0, math.radians(33.0))
+    assert ship.state.rudder_angle == 0.0 and ship.state.yaw_rate == 0.0
+    assert ship.state.north == pytest.approx(100 * SPEED_12KN * math.cos(math.radians(33.0)), rel=1e-12)
+    assert ship.state.east == pytest.approx(100 * SPEED_12KN * math.sin(math.radians(33.0)), rel=1e-12)
