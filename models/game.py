@@ -223,16 +223,20 @@ def pure_strategy(mixed: np.ndarray, candidates: np.ndarray) -> int:
 
 # -- acceptability -----------------------------------------------------------------------------
 def acceptable_strategies(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
-                          course_keeping_only: bool) -> np.ndarray:
+                          course_keeping_only: bool, margin: float = 0.0) -> np.ndarray:
     """Own strategies (I,) acceptable against every assumed column (DESIGN.md §4 step 2).
 
     A pair constrains when ``0 <= TCPA <= decision_horizon``; row i is acceptable when
     ``DCPA >= D_s`` for all its constraining pairs (article eq. 3, ``D_min^k − D_s >= 0``).
+    ``margin`` is added to ``D_s`` for predicted approaches (``TCPA > 0``) only: it covers the
+    error of the ARPA's extrapolated CPA; a receding pair's DCPA is the present range, which
+    needs no extrapolation and no alteration can change.
     """
     dcpa = matrix.assumed(matrix.dcpa, course_keeping_only)
     tcpa = matrix.assumed(matrix.tcpa, course_keeping_only)
     constraining = (tcpa >= 0.0) & (tcpa <= decision_horizon)
-    return (~constraining | (dcpa >= safe_distance)).all(axis=1)
+    required = np.where(tcpa > 0.0, safe_distance + margin, safe_distance)
+    return (~constraining | (dcpa >= required)).all(axis=1)
 
 
 def candidate_rows(algorithm: str, acceptable_all: np.ndarray,
@@ -261,9 +265,10 @@ class ControllerParameters:
     safe_distance, safe_time
         ``D_s`` (m, default 1 nm) and ``T_s`` (s, default 6 min).
     safe_distance_margin
-        Added to ``D_s`` in the acceptability test only (m, default 0): the DCPA a decision
-        sees is an ARPA estimate, so a strategy whose estimated DCPA is just ``D_s`` passes
-        closer than ``D_s`` about half the time. The risk of eq. (6) keeps ``D_s``.
+        Added to ``D_s`` in the acceptability test of predicted approaches only (m, default
+        0): the DCPA a decision sees is an ARPA estimate, so a strategy whose estimated DCPA is
+        just ``D_s`` passes closer than ``D_s`` about half the time. The risk of eq. (6) keeps
+        ``D_s``.
     weights
         ``c_d, c_t, c`` of eq. (6).
     decision_period
@@ -374,10 +379,10 @@ def _no_threat_decision(params: ControllerParameters) -> Decision:
 def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
     """Decide from a computed risk matrix (DESIGN.md §4 steps 2–4)."""
     keeping_only = params.course_keeping_only
-    required = params.safe_distance + params.safe_distance_margin
-    acceptable_keeping = acceptable_strategies(matrix, required, params.decision_horizon, True)
+    ds, margin, horizon = params.safe_distance, params.safe_distance_margin, params.decision_horizon
+    acceptable_keeping = acceptable_strategies(matrix, ds, horizon, True, margin)
     acceptable_all = (acceptable_keeping if keeping_only else acceptable_strategies(
-        matrix, required, params.decision_horizon, False))
+        matrix, ds, horizon, False, margin))
     candidates, level = candidate_rows(params.algorithm, acceptable_all, acceptable_keeping)
     game = matrix.game_matrix(keeping_only)
     rows = np.flatnonzero(candidates)

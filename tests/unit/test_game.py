@@ -373,3 +373,13 @@ def test_safe_distance_margin_tightens_acceptability_only():
     assert math.isfinite(margin.max_risk)
     with pytest.raises(ValueError, match="safe_distance_margin"):
         ControllerParameters(safe_distance_margin=-1.0)
+
+
+def test_margin_does_not_apply_to_a_receding_target_already_past():
+    # A target 1.02 nm abeam and opening: its DCPA is the present range (TCPA = 0), which no
+    # alteration can improve; with the margin applied to it every strategy would be refused.
+    situation = TrackedSituation(0.0, 0.0, knots_to_mps(12.0), 0.0,
+                                 [-nm_to_m(0.2)], [nm_to_m(1.02)], [0.0], [0.0])
+    decision = decide(situation, ControllerParameters(algorithm="NG", strategies=strategy_set("D"),
+                                                      safe_distance_margin=nm_to_m(0.05)))
+    assert decision.acceptable and decision.course_alteration == 0.0
