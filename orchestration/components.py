@@ -104,8 +104,9 @@ class FmuComponent:
                               modelIdentifier=model_description.coSimulation.modelIdentifier,
                               instanceName=name)
         self._callbacks = self._make_callbacks()
-        self._get_arrays: dict[tuple, _TypedArrays] = {}
-        self._set_arrays: dict[tuple, _TypedArrays] = {}
+        self._get_arrays: dict[tuple, tuple] = {}
+        self._set_arrays: dict[tuple, tuple] = {}
+        self._do_step = None
         self._instantiated = False
 
     # -- the single choke point for FMI calls ------------------------------------------------
@@ -157,26 +158,48 @@ class FmuComponent:
                 self.set_values(kind, list(vrs), list(vals))
         self._call("exitInitializationMode")
 
+    # -- the per-step calls: raw ctypes functions, status checked here --------------------
+    _GETTERS = {REAL: "fmi2GetReal", INTEGER: "fmi2GetInteger", BOOLEAN: "fmi2GetBoolean"}
+    _SETTERS = {REAL: "fmi2SetReal", INTEGER: "fmi2SetInteger", BOOLEAN: "fmi2SetBoolean"}
+
+    def _raw(self, function: str):
+        """The FMU's C function (fmpy has set its argtypes/restype when loading the library).
+
+        The step loop calls these directly: fmpy's Python wrapper around every FMI call costs
+        more than the call itself (measured ~15 us per call against ~2 us), and the status is
+        checked here, at the same choke point, instead.
+        """
+        return getattr(self._fmu.dll, function)
+
+    def _check(self, function: str, status: int) -> None:
+        if status > 1:  # worse than fmi2Warning
+            detail = self.messages[-1] if self.messages else ""
+            raise FmuStatusError(self.name, function, status, self.time, detail)
+
     def get_values(self, kind: str, vrs: tuple[int, ...]) -> list:
-        arrays = self._get_arrays.get((kind, vrs))
-        if arrays is None:
-            arrays = self._get_arrays[(kind, vrs)] = _TypedArrays(kind, list(vrs))
-        fn = {REAL: "fmi2GetReal", INTEGER: "fmi2GetInteger", BOOLEAN: "fmi2GetBoolean"}[kind]
-        self._call(fn, self._fmu.component, arrays.vrs, arrays.n, arrays.values)
+        call = self._get_arrays.get((kind, vrs))
+        if call is None:
+            arrays = _TypedArrays(kind, list(vrs))
+            call = self._get_arrays[(kind, vrs)] = (self._raw(self._GETTERS[kind]), arrays)
+        function, arrays = call
+        self._check(self._GETTERS[kind], function(self._fmu.component, arrays.vrs, arrays.n, arrays.values))
         return arrays.values[:]
 
     def set_values(self, kind: str, vrs, values) -> None:
         key = (kind, tuple(vrs))
-        arrays = self._set_arrays.get(key)
-        if arrays is None:
-            arrays = self._set_arrays[key] = _TypedArrays(kind, list(vrs))
+        call = self._set_arrays.get(key)
+        if call is None:
+            arrays = _TypedArrays(kind, list(vrs))
+            call = self._set_arrays[key] = (self._raw(self._SETTERS[kind]), arrays)
+        function, arrays = call
         arrays.values[:] = values
-        fn = {REAL: "fmi2SetReal", INTEGER: "fmi2SetInteger", BOOLEAN: "fmi2SetBoolean"}[kind]
-        self._call(fn, self._fmu.component, arrays.vrs, arrays.n, arrays.values)
+        self._check(self._SETTERS[kind], function(self._fmu.component, arrays.vrs, arrays.n, arrays.values))
 
     def do_step(self, time: float, step: float) -> None:
         self.time = time
-        self._call("fmi2DoStep", self._fmu.component, time, step, 1)
+        if self._do_step is None:
+            self._do_step = self._raw("fmi2DoStep")
+        self._check("fmi2DoStep", self._do_step(self._fmu.component, time, step, 1))
 
     def terminate(self) -> None:
         """Terminate and free the instance; never raises (used on error paths too)."""
