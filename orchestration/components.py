@@ -81,6 +81,19 @@ def interface_from_slave(slave) -> ModelInterface:
     return ModelInterface(type(slave).__name__, variables)
 
 
+#: instance name -> that component's FMU log messages (see FmuComponent._make_callbacks)
+_LOG_BOOKS: dict[str, list[str]] = {}
+
+
+def _log_message(env, instance_name, status, category, message):
+    name = instance_name.decode("utf-8", "replace") if instance_name else ""
+    text = message.decode("utf-8", "replace") if message else ""
+    _LOG_BOOKS.setdefault(name, []).append(text)
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_log_message)
+
+
 class _TypedArrays:
     """Preallocated ctypes value-reference and value arrays for one bulk FMI call."""
 
@@ -122,17 +135,18 @@ class FmuComponent:
             raise FmuStatusError(self.name, function, None, self.time, str(exc)) from None
 
     def _make_callbacks(self):
-        messages = self.messages
+        """FMI callbacks whose logger files each message under its instance name.
 
-        def logger(env, instance_name, status, category, message):
-            text = message.decode("utf-8", "replace") if message else ""
-            messages.append(text)
-
+        fmpy's C logger proxy (which formats printf-style arguments) keeps one Python logger
+        for the whole process, so the logger must dispatch by instance name rather than close
+        over this component.
+        """
+        _LOG_BOOKS[self.name] = self.messages
         callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        callbacks.logger = _LOGGER
         callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(ctypes.CDLL(None).calloc)
         callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(ctypes.CDLL(None).free)
-        try:  # fmpy's C proxy formats printf-style arguments of the FMU's log messages
+        try:
             from fmpy.logging import addLoggerProxy
             addLoggerProxy(ctypes.byref(callbacks))
         except Exception:
@@ -206,6 +220,8 @@ class FmuComponent:
         if not self._instantiated:
             return
         self._instantiated = False
+        if _LOG_BOOKS.get(self.name) is self.messages:
+            del _LOG_BOOKS[self.name]
         try:
             self._fmu.terminate()
         except Exception:
