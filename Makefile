@@ -31,3 +31,6 @@ test: fmus
 
 clean:
 	rm -rf build   # results are never deleted by make
+
+benchmarks: fmus
+	$(PY) tests/benchmarks/bench_cosim.py --out .
