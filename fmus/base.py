@@ -11,7 +11,12 @@ The base class also
 * gives every output ``initial="exact"`` with a start value (pythonfmu 0.7 writes no
   ``InitialUnknowns``) and declares Integer/Boolean variables ``discrete``,
 * turns any failure in initialisation or stepping into a logged message and an FMI error
-  status instead of an exception escaping into the host, and refuses non-finite inputs,
+  status instead of an exception escaping into the host, refuses non-finite inputs and
+  communication points, and refuses a step whose Real outputs would not be finite (the last
+  guard: no NaN or infinity ever leaves with an OK status),
+* survives pythonfmu 0.7's handling of an exception that does escape (the refused
+  ``fmi2ExitInitializationMode``, an undecodable FMU state): see
+  :meth:`NavgameSlave._outlive_pythonfmu_cleanup`,
 * implements ``fmi2GetFMUstate``/``fmi2SetFMUstate`` and serialisation over *everything* that
   determines the future: the variable values and the model object (filters, RNG, controller
   memory), not only the registered variables.
@@ -19,6 +24,8 @@ The base class also
 from __future__ import annotations
 
 import copy
+import ctypes
+import functools
 import math
 import operator
 import pickle
@@ -56,6 +63,45 @@ class FmuInputError(ValueError):
     """An input or parameter value the model cannot work with (non-finite, out of range)."""
 
 
+class FmuStateError(ValueError):
+    """Bytes given to ``fmi2DeSerializeFMUstate`` that are not a state of this FMU."""
+
+
+def _add_reference(obj) -> None:
+    """One more reference to ``obj`` that nobody owns (``Py_IncRef``): ``obj`` outlives it."""
+    try:
+        incref = ctypes.pythonapi.Py_IncRef
+    except AttributeError:  # interpreter symbols not visible: CPython's ob_refcnt is the first field
+        ctypes.c_ssize_t.from_address(id(obj)).value += 1
+        return
+    incref.argtypes = [ctypes.py_object]
+    incref.restype = None
+    incref(obj)
+
+
+def fmi_entry_point(method):
+    """Wrap a slave method that pythonfmu's C++ layer calls: an exception is logged, then
+    escapes safely (:meth:`NavgameSlave._escape_into_pythonfmu`): pythonfmu turns it into a
+    non-OK status, and the instance stays usable and freeable. Without this any exception --
+    an unknown value reference, a value of the wrong type -- crashed the host on its next call
+    into the FMU."""
+    @functools.wraps(method)
+    def entry_point(self, *args):
+        try:
+            return method(self, *args)
+        except Exception as exc:
+            self.log(f"{self.instance_name}: {method.__name__}: {exc}", Fmi2Status.error)
+            self._escape_into_pythonfmu(exc)
+    return entry_point
+
+
+class _InvalidState:
+    """What ``_fmu_state_from_bytes`` returns for bytes that are not a state (it must not raise)."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+
+
 class NavgameSlave(Fmi2Slave):
     """Base class: declared variables in a flat value list, units, safe stepping, full state."""
 
@@ -69,7 +115,11 @@ class NavgameSlave(Fmi2Slave):
         self._real_inputs: list[int] = []
         self._name_to_vr: dict[str, int] = {}
         self._pick_inputs = None
+        self._real_outputs: list[int] = []
+        self._pick_outputs = None
         self.ready = False
+        # pythonfmu's C++ layer passes its logger; the in-process engine and tests do not.
+        self._under_pythonfmu_export = kwargs.get("logger") is not None
         self._vr_fault_time = self.declare(
             "fault_step_error_time", "parameter", -1.0, unit="s", display_unit=None,
             description="test hook: from this time on doStep fails with an error status "
@@ -111,50 +161,139 @@ class NavgameSlave(Fmi2Slave):
             self._units[vr] = (unit, shown)
             if causality == "input":
                 self._real_inputs.append(vr)
+            elif causality == "output":
+                self._real_outputs.append(vr)
         self._name_to_vr[name] = vr
         return vr
+
+    def log(self, msg: str, status: Fmi2Status = Fmi2Status.ok, category: str | None = None,
+            debug=None) -> None:
+        """Queue ``msg`` for the FMI logger, with ``%`` escaped as ``%%`` under pythonfmu.
+
+        FMI 2.0 (§2.1.5) makes the logger's ``message`` a printf format string, and hosts
+        format it (fmpy's logger proxy does): an unescaped ``%s`` or ``%n`` -- an instance name
+        such as ``"100%speed"``, a value in an error message -- reads or writes through
+        arguments that were never passed and crashes the host (measured: segmentation fault
+        in ``fmi2DoStep`` logging a refusal for an instance named ``"%s%n"``).
+        """
+        if self._under_pythonfmu_export:
+            msg = str(msg).replace("%", "%%")
+        super().log(msg, status, category)
 
     def value(self, name: str) -> Any:
         """Current value of variable ``name`` (for tests and diagnostics)."""
         return self._values[self._name_to_vr[name]]
 
     # -- fast bulk access (pythonfmu calls these from fmi2Get*/fmi2Set*) ------------------------
+    def _check_references(self, vrs) -> None:
+        """Refuse value references that name no variable (pythonfmu passes an unsigned value
+        reference as a C int: 2^32 - 1 arrives as -1, which would index from the end)."""
+        if vrs and (min(vrs) < 0 or max(vrs) >= len(self._values)):
+            bad = next(vr for vr in vrs if not 0 <= vr < len(self._values))
+            raise FmuInputError(f"value reference {bad} is not a variable of this FMU")
+
+    @fmi_entry_point
     def get_real(self, vrs):
+        self._check_references(vrs)
         values = self._values
         return [float(values[vr]) for vr in vrs]
 
+    @fmi_entry_point
     def set_real(self, vrs, values):
+        self._check_references(vrs)
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = value
 
+    @fmi_entry_point
     def get_integer(self, vrs):
+        self._check_references(vrs)
         values = self._values
         return [int(values[vr]) for vr in vrs]
 
+    @fmi_entry_point
     def set_integer(self, vrs, values):
+        self._check_references(vrs)
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = int(value)
 
+    @fmi_entry_point
     def get_boolean(self, vrs):
+        self._check_references(vrs)
         values = self._values
         return [bool(values[vr]) for vr in vrs]
 
+    @fmi_entry_point
     def set_boolean(self, vrs, values):
+        self._check_references(vrs)
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = bool(value)
+
+    @fmi_entry_point
+    def get_string(self, vrs):
+        raise FmuInputError("this FMU has no String variables")
+
+    @fmi_entry_point
+    def set_string(self, vrs, values):
+        raise FmuInputError("this FMU has no String variables")
+
+    @fmi_entry_point
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        return super().setup_experiment(start_time, stop_time, tolerance)
+
+    @fmi_entry_point
+    def enter_initialization_mode(self):
+        return super().enter_initialization_mode()
+
+    @fmi_entry_point
+    def terminate(self):
+        return super().terminate()
 
     # -- life cycle ------------------------------------------------------------------------
     def exit_initialization_mode(self):
         try:
             self.initialize_model()
+            self.check_finite_outputs()
             self.ready = True
-        except Exception as exc:  # reported through the FMI logger, never raised into the host
+        except Exception as exc:
+            # Logged, then raised: an exception is pythonfmu 0.7's only way to make
+            # fmi2ExitInitializationMode return a non-OK status (it returns fmi2Fatal).
             self.ready = False
             self.log(f"{self.instance_name}: invalid parameters: {exc}", Fmi2Status.error)
-            raise
+            self._escape_into_pythonfmu(exc)
+
+    def _escape_into_pythonfmu(self, exc: Exception):
+        """Raise ``exc`` (already logged) out of a slave method, safely for the host.
+
+        Under pythonfmu's C++ layer the exception is replaced by an :class:`FmuInputError`
+        with ``%`` escaped, because pythonfmu logs the exception's text as the logger's format
+        string too (see :meth:`log`), after :meth:`_outlive_pythonfmu_cleanup`.
+        """
+        if not self._under_pythonfmu_export:
+            raise exc
+        self._outlive_pythonfmu_cleanup()
+        raise FmuInputError(str(exc).replace("%", "%%")) from None
+
+    def _outlive_pythonfmu_cleanup(self) -> None:
+        """Call before an exception escapes into pythonfmu's C++ layer.
+
+        pythonfmu 0.7 (``PySlaveInstance::handle_py_exception`` -> ``cleanPyObject``) answers an
+        escaping exception by dropping its references to the slave, its class and its log
+        queue, but keeps the pointers and drops them once more in ``fmi2FreeInstance``. Every
+        later call on the instance, ``fmi2FreeInstance`` included, then works on freed objects
+        and crashes the host (measured: segmentation fault in ``fmi2FreeInstance`` and in
+        ``fmi2DoStep`` after a refused ``fmi2ExitInitializationMode``). One extra reference to
+        each of the three per escaping exception keeps them alive: later calls are answered
+        normally (``doStep`` is refused: not initialised) and freeing is safe. The cost is
+        that a refused instance is never garbage-collected. Outside pythonfmu's C++ layer
+        (in-process engine, tests) nothing is done.
+        """
+        if not self._under_pythonfmu_export:
+            return
+        for obj in (self, type(self), self.log_queue):
+            _add_reference(obj)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         if not self.ready:
@@ -162,11 +301,16 @@ class NavgameSlave(Fmi2Slave):
                      f"initialisation", Fmi2Status.error)
             return False
         try:
+            if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size >= 0.0):
+                raise FmuInputError(f"doStep(currentCommunicationPoint = {current_time!r}, "
+                                    f"communicationStepSize = {step_size!r}): the time must be "
+                                    f"finite and the step finite and >= 0")
             fault_time = self._values[self._vr_fault_time]
             if 0.0 <= fault_time <= current_time:
                 raise RuntimeError(f"injected fault (fault_step_error_time = {fault_time:g} s)")
             self.check_finite_inputs(current_time)
             self.step(current_time, step_size)
+            self.check_finite_outputs()
         except Exception as exc:
             self.log(f"{self.instance_name}: t={current_time:g} s: {exc}", Fmi2Status.error)
             return False
@@ -193,6 +337,27 @@ class NavgameSlave(Fmi2Slave):
             if not math.isfinite(value):
                 raise FmuInputError(f"input {self.vars[vr].name} = {value!r} is not finite")
 
+    def check_finite_outputs(self) -> None:
+        """Refuse a result with NaN/inf at any Real output (the last guard, after the model).
+
+        Same fast path as :meth:`check_finite_inputs`. The model is left as the step made it;
+        the step is refused, so the host stops (FMI: no further ``doStep`` after a refusal).
+        """
+        values = self._values
+        vrs = self._real_outputs
+        if not vrs:
+            return
+        if self._pick_outputs is None:
+            self._pick_outputs = (operator.itemgetter(*vrs) if len(vrs) > 1
+                                  else lambda v, i=vrs[0]: (v[i],))
+        picked = self._pick_outputs(values)
+        if math.isfinite(sum(picked)):
+            return
+        bad = [self.vars[vr].name for vr, value in zip(vrs, picked) if not math.isfinite(value)]
+        if bad:
+            raise FloatingPointError(f"the model produced non-finite output(s) "
+                                     f"{', '.join(bad[:5])}; refusing the result")
+
     def initialize_model(self) -> None:
         """Build the model object from the parameters (subclasses)."""
         raise NotImplementedError
@@ -202,6 +367,7 @@ class NavgameSlave(Fmi2Slave):
         raise NotImplementedError
 
     # -- state ------------------------------------------------------------------------------
+    @fmi_entry_point
     def _get_fmu_state(self) -> dict[str, Any]:
         snapshot = {"values": list(self._values), "ready": self.ready}
         for name in self.state_attributes:
@@ -209,7 +375,16 @@ class NavgameSlave(Fmi2Slave):
         return copy.deepcopy(snapshot)
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
-        state = copy.deepcopy(state)
+        try:
+            if isinstance(state, _InvalidState):
+                raise FmuStateError(state.reason)
+            if not (isinstance(state, dict) and isinstance(state.get("values"), list)
+                    and len(state["values"]) == len(self._values)):
+                raise FmuStateError("not a state of this FMU")
+            state = copy.deepcopy(state)
+        except Exception as exc:
+            self.log(f"{self.instance_name}: fmi2SetFMUstate: {exc}", Fmi2Status.error)
+            self._escape_into_pythonfmu(exc)
         self._values[:] = state.pop("values")
         self.ready = state.pop("ready")
         for name, value in state.items():
@@ -221,7 +396,13 @@ class NavgameSlave(Fmi2Slave):
 
     @staticmethod
     def _fmu_state_from_bytes(state: bytes) -> dict[str, Any]:
-        return pickle.loads(bytes(state))
+        # A class method in pythonfmu's C++ layer: an exception here would release the
+        # instance's references (see _outlive_pythonfmu_cleanup) with no instance at hand to
+        # compensate, so bad bytes give an invalid state that fmi2SetFMUstate refuses.
+        try:
+            return pickle.loads(bytes(state))
+        except Exception as exc:
+            return _InvalidState(f"the serialized FMU state cannot be read ({type(exc).__name__})")
 
     # -- model description ------------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] = None) -> Element:

@@ -42,6 +42,8 @@ PERMISSIBLE_ERROR_95 = {
 }
 #: sigma = half the 95 % bound (1.96 sigma rounded to 2 sigma, DESIGN.md §4).
 SIGMA_PER_95_BOUND = 0.5
+#: Shortest radar scan period (s): an antenna at 600 rpm, ten times faster than any marine radar.
+MIN_SCAN_PERIOD = 0.1
 
 
 @dataclass(frozen=True)
@@ -82,7 +84,7 @@ class SensorParameters:
             "bearing_sigma": (lambda v: v >= 0.0, "must be >= 0"),
             "gyro_sigma": (lambda v: v >= 0.0, "must be >= 0"),
             "log_sigma": (lambda v: v >= 0.0, "must be >= 0"),
-            "scan_period": (lambda v: v > 0.0, "must be > 0"),
+            "scan_period": (lambda v: v >= MIN_SCAN_PERIOD, f"must be >= {MIN_SCAN_PERIOD:g} s"),
             "max_range": (lambda v: v > 0.0, "must be > 0"),
             "detection_probability": (lambda v: 0.0 < v <= 1.0, "must be in (0, 1]"),
         }

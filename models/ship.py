@@ -38,6 +38,11 @@ DEFAULT_RUDDER_LIMIT = math.radians(35.0)
 DEFAULT_RUDDER_RATE_LIMIT = math.radians(2.32)
 #: Below this speed a ship has no steerage way: it keeps its heading (DESIGN.md §4).
 STEERAGE_SPEED = knots_to_mps(0.5)
+#: Smallest internal step (s). The model takes ``duration / internal_step`` Python-level steps
+#: per ``advance``: a 1e-300 s step never finishes one. 1 ms is 100x finer than the default.
+MIN_INTERNAL_STEP = 1e-3
+#: Most internal steps in one ``advance`` (about 5 s of computing; 11.6 days at 0.1 s).
+MAX_STEPS_PER_ADVANCE = 10 ** 7
 
 
 def scaled_nomoto(speed: float, length: float = MARINER_LENGTH) -> tuple[float, float]:
@@ -81,7 +86,8 @@ class ShipParameters:
             ("rudder_rate_limit", self.rudder_rate_limit > 0.0, "must be > 0"),
             ("autopilot_natural_frequency", self.autopilot_natural_frequency > 0.0, "must be > 0"),
             ("autopilot_damping", self.autopilot_damping > 0.0, "must be > 0"),
-            ("internal_step", self.internal_step > 0.0, "must be > 0"),
+            ("internal_step", self.internal_step >= MIN_INTERNAL_STEP,
+             f"must be >= {MIN_INTERNAL_STEP:g} s"),
         ]
         for name, ok, rule in checks:
             value = getattr(self, name)
@@ -135,8 +141,14 @@ class NomotoShip:
                                        step=p.internal_step)
 
     def steps_in(self, duration: float) -> int:
-        """Number of internal steps in ``duration``; raises if it is not a whole number."""
+        """Number of internal steps in ``duration``; raises if it is not a whole number, or
+        more than :data:`MAX_STEPS_PER_ADVANCE` (a step the model would take hours over)."""
         h = self.params.internal_step
+        if not (math.isfinite(duration) and duration >= 0.0):
+            raise ValueError(f"step {duration!r} s must be finite and >= 0")
+        if duration / h > MAX_STEPS_PER_ADVANCE:
+            raise ValueError(f"step {duration!r} s is more than {MAX_STEPS_PER_ADVANCE:.0e} internal "
+                             f"steps of {h!r} s: split it into shorter communication steps")
         n = round(duration / h)
         if n < 0 or abs(n * h - duration) > 1e-9 * max(1.0, duration):
             raise ValueError(f"step {duration!r} s is not a whole multiple of the internal step {h!r} s")

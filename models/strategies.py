@@ -40,6 +40,11 @@ import numpy as np
 
 #: Relative tolerance for "max is a whole number of steps" (radians from degrees are inexact).
 WHOLE_STEPS_RTOL = 1e-6
+#: Most steps of one progression: 1 deg steps over the largest alteration, 180 deg. The risk
+#: matrix of a decision has I x K x J entries (I own, J target strategies, K targets): with
+#: this bound at most 181 x 20 x 361, where an unbounded step (say 1e-9 rad) asks for more
+#: memory than any host has and a decision that never ends.
+MAX_STEPS = 180
 
 
 def _step_count(max_name: str, max_value: float, step_name: str, step_value: float) -> int:
@@ -54,6 +59,10 @@ def _step_count(max_name: str, max_value: float, step_name: str, step_value: flo
     if max_value == 0.0:
         return 0
     ratio = max_value / step_value
+    if ratio > MAX_STEPS + 0.5:
+        raise ValueError(f"{max_name} = {max_value!r} rad is {ratio:.6g} steps of {step_name} = "
+                         f"{step_value!r} rad: at most {MAX_STEPS} steps (1 deg steps over "
+                         f"180 deg), finer sets make every decision's risk matrix too large")
     count = round(ratio)
     if count < 1 or abs(ratio - count) > WHOLE_STEPS_RTOL * max(1.0, ratio):
         raise ValueError(f"{max_name} = {max_value!r} rad must be a whole number of "
@@ -78,8 +87,8 @@ class StrategySet:
     Raises
     ------
     ValueError
-        Naming the field: non-finite, a maximum outside [0, pi], a step <= 0, or a maximum that
-        is not a whole number of steps.
+        Naming the field: non-finite, a maximum outside [0, pi], a step <= 0, a maximum that
+        is not a whole number of steps, or more than :data:`MAX_STEPS` steps.
     """
 
     own_max_alteration: float

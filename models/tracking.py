@@ -432,9 +432,25 @@ class ArpaTracker:
         if time < self.next_scan_time - SCAN_TIME_TOLERANCE:
             return False
         self.scan(time, own, target_north, target_east, target_present)
-        while self.next_scan_time <= time + SCAN_TIME_TOLERANCE:
-            self.scans += 1
+        self.scans = self._scans_after(time)
         return True
+
+    def _scans_after(self, time: float) -> int:
+        """The smallest m > ``scans`` with ``first_scan_time + m * scan_period > time`` (+ tol).
+
+        Computed, then corrected by at most a few steps for rounding, instead of counted one
+        scan period at a time: a long step (or a large time, where one scan period is below the
+        resolution of ``first_scan_time + m * scan_period``) would otherwise never end.
+        """
+        period = self.sensor_params.scan_period
+        limit = time + SCAN_TIME_TOLERANCE
+        first = self.first_scan_time
+        scans = max(self.scans + 1, math.floor((limit - first) / period))
+        for _ in range(3):
+            if first + scans * period > limit:
+                break
+            scans += 1
+        return scans
 
     # -- one radar scan ------------------------------------------------------------------
     def _transition(self, dt: float, q: float) -> tuple[np.ndarray, np.ndarray]:

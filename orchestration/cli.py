@@ -43,13 +43,20 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--algorithm", choices=["G", "NG"])
     run.add_argument("--strategy-set", choices=["A", "B", "C", "D", "E"])
     run.add_argument("--selection", choices=["min-deviation", "min-risk"])
-    run.add_argument("--engine", choices=["fmu", "inprocess"], default="fmu")
+    run.add_argument("--engine", choices=["fmu", "inprocess", "libcosim"], default="fmu",
+                     help="fmu: FMUs through fmpy (default); inprocess: the slave classes without FMI; "
+                          "libcosim: the exported OSP system run by libcosim")
     run.add_argument("--seed", type=int)
     run.add_argument("--out", default=None, help="result directory (default: results/<scenario name>)")
     run.add_argument("--overwrite", action="store_true", help="replace results already in --out")
     run.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS)
     run.add_argument("--fmu-dir", default=None, help="use prebuilt FMUs from this directory")
     run.add_argument("--no-progress", action="store_true")
+    run.add_argument("--output-schema", default=None, metavar="FILE.json",
+                     help="also write the run as DNV maritime-schema OutputSchema JSON")
+    run.add_argument("--traffic-situation", default=None, metavar="FILE.json",
+                     help="the maritime-schema TrafficSituation the scenario was imported from "
+                          "(geographic origin and ship ids of --output-schema)")
 
     experiment = sub.add_parser("experiment", help="run one of the article's experiments")
     experiment.add_argument("name", choices=["paper"], help="paper: Table 1 x sets A-E x {G, NG}")
@@ -93,7 +100,15 @@ def cmd_run(args) -> int:
     out = args.out or str(Path("results") / name)
     options = RunOptions(engine=args.engine, capacity=args.max_targets, fmu_dir=args.fmu_dir,
                          progress=not args.no_progress and sys.stderr.isatty())
+    schema_request = None
+    if args.output_schema or args.traffic_situation:
+        if not args.output_schema:
+            raise InvalidInputError("--traffic-situation needs --output-schema FILE.json")
+        from .maritime_output import OutputSchemaRequest
+        schema_request = OutputSchemaRequest.prepare(args.output_schema, args.traffic_situation, scenario, name)
     summary, recording = run_scenario(scenario, name, out, options, overwrite=args.overwrite)
+    if schema_request is not None:
+        schema_request.write(scenario, recording)
     print(f"results in {out}: final deviation {summary['final_deviation_nm']:.3f} nm, "
           f"min distance {summary['min_distance_nm']:.3f} nm, D_s violations "
           f"{summary['ds_violations']}, wall time {summary['wall_time_s']:.2f} s")
@@ -127,7 +142,8 @@ def cmd_experiment(args) -> int:
 COMMANDS = {"build-fmus": cmd_build_fmus, "run": cmd_run, "experiment": cmd_experiment}
 #: Modules that add further subcommands: each has ``register(subparsers)``, which adds its
 #: parser(s) with ``set_defaults(handler=function(args) -> exit status)``.
-COMMAND_MODULES: tuple[str, ...] = ()
+COMMAND_MODULES: tuple[str, ...] = ("navgame.orchestration.cli_sensitivity",
+                                     "navgame.orchestration.cli_interop")
 
 
 def main(argv=None) -> int:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import importlib
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -163,6 +164,9 @@ class FmuComponent:
             raise FmuStatusError(self.name, "fmi2Instantiate", None, start_time,
                                  self.messages[-1] if self.messages else str(exc)) from None
         self._instantiated = True
+        # pythonfmu 0.7 appends the FMU's resources folder to sys.path on every instantiation
+        # (measured: 1,000 entries after 1,000 instances); keep one of each.
+        sys.path[:] = list(dict.fromkeys(sys.path))
         self._call("setupExperiment", None, start_time, stop_time)
         self._call("enterInitializationMode")
         for kind in VALUE_TYPES:

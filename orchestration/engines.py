@@ -1,4 +1,10 @@
-"""Engines: how the components of a system are created (fmu through fmpy, or inprocess)."""
+"""Engines: how a system is run.
+
+``fmu`` (the FMU files through fmpy) and ``inprocess`` (the same slave classes, no FMI) create
+components that navgame's :class:`~navgame.orchestration.master.JacobiMaster` steps;
+``libcosim`` hands the exported OSP system to libcosim's own fixed-step master
+(:mod:`navgame.orchestration.libcosim_engine`). :func:`run_system` is the one entry point.
+"""
 from __future__ import annotations
 
 import shutil
@@ -8,9 +14,15 @@ from pathlib import Path
 from .components import (FmuComponent, InprocessComponent, extract_fmu, interface_from_fmu,
                          load_slave_class)
 from .errors import InvalidInputError
+from .master import JacobiMaster, Recording
 from .system import SystemDescription
 
-ENGINES = ("fmu", "inprocess")
+#: Engines whose components navgame's Jacobi master steps.
+COMPONENT_ENGINES = ("fmu", "inprocess")
+#: Every engine of ``navgame run --engine``.
+ENGINES = COMPONENT_ENGINES + ("libcosim",)
+#: Engines that run the built FMU files (and so need them).
+FMU_ENGINES = ("fmu", "libcosim")
 
 
 def inprocess_slave_class(model: str, capacity: int):
@@ -25,8 +37,9 @@ def inprocess_slave_class(model: str, capacity: int):
 def created_components(system: SystemDescription, engine: str, fmu_paths: dict[str, Path] | None,
                        capacity: int):
     """Yield ``(components, interfaces)`` for ``system``; unpacked FMUs are removed afterwards."""
-    if engine not in ENGINES:
-        raise InvalidInputError(f"--engine {engine!r}: choose one of {', '.join(ENGINES)}")
+    if engine not in COMPONENT_ENGINES:
+        raise InvalidInputError(f"--engine {engine!r}: components exist only for "
+                                f"{', '.join(COMPONENT_ENGINES)}")
     components, interfaces, unzipped = {}, {}, []
     try:
         if engine == "fmu":
@@ -55,3 +68,17 @@ def created_components(system: SystemDescription, engine: str, fmu_paths: dict[s
     finally:
         for directory in unzipped:
             shutil.rmtree(directory, ignore_errors=True)
+
+
+def run_system(system: SystemDescription, engine: str, fmu_paths: dict[str, Path] | None, capacity: int,
+               progress=None, should_stop=None) -> Recording:
+    """Run ``system`` to its stop time with ``engine`` and return the recording."""
+    if engine not in ENGINES:
+        raise InvalidInputError(f"--engine {engine!r}: choose one of {', '.join(ENGINES)}")
+    if engine == "libcosim":
+        from .libcosim_engine import run_libcosim
+        if fmu_paths is None:
+            raise InvalidInputError("--engine libcosim needs the FMU files")
+        return run_libcosim(system, fmu_paths, capacity, progress=progress, should_stop=should_stop)
+    with created_components(system, engine, fmu_paths, capacity) as (components, interfaces):
+        return JacobiMaster(system, components, interfaces).run(progress=progress, should_stop=should_stop)

@@ -9,11 +9,10 @@ from pathlib import Path
 
 from navgame.fmus.builder import DEFAULT_MAX_TARGETS
 
-from .engines import created_components
+from .engines import FMU_ENGINES, run_system
 from .errors import InvalidInputError
 from .fmu_cache import ensure_fmus
-from .master import JacobiMaster, Recording
-from .plots import trajectory_figure
+from .master import Recording
 from .results import prepare_output_dir, summarise, write_results
 from .scenario import Control, Scenario
 from .system import system_from_scenario
@@ -101,13 +100,12 @@ def simulate(scenario: Scenario, options: RunOptions, label: str = "run", should
         raise InvalidInputError(f"{len(scenario.targets)} targets exceed the FMU capacity of "
                                 f"{options.capacity} (use --max-targets)")
     system = system_from_scenario(scenario, capacity=options.capacity)
-    fmu_paths = ensure_fmus(options.capacity, options.fmu_dir) if options.engine == "fmu" else None
+    fmu_paths = ensure_fmus(options.capacity, options.fmu_dir) if options.engine in FMU_ENGINES else None
     progress, close = _progress_bar(system.n_steps, options.progress, label)
     start = time.perf_counter()
     try:
-        with created_components(system, options.engine, fmu_paths, options.capacity) as (components, interfaces):
-            master = JacobiMaster(system, components, interfaces)
-            recording = master.run(progress=progress, should_stop=should_stop)
+        recording = run_system(system, options.engine, fmu_paths, options.capacity,
+                               progress=progress, should_stop=should_stop)
     finally:
         close()
     return recording, time.perf_counter() - start
@@ -122,6 +120,7 @@ def run_scenario(scenario: Scenario, scenario_name: str, out: str | Path, option
     summary = summarise(scenario, scenario_name, recording, options.engine, wall)
     write_results(out, recording, summary)
     if options.figure and recording.rows > 1:
+        from .plots import trajectory_figure  # matplotlib only when a figure is drawn
         trajectory_figure(out / "trajectory.png", recording, scenario.target_names(), scenario.title,
                           summary["safe_distance_nm"],
                           scenario.control.algorithm if scenario.control else None)

@@ -154,3 +154,20 @@ def test_course_keeping_ship_moves_exactly_on_its_line():
     assert ship.state.rudder_angle == 0.0 and ship.state.yaw_rate == 0.0
     assert ship.state.north == pytest.approx(100 * SPEED_12KN * math.cos(math.radians(33.0)), rel=1e-12)
     assert ship.state.east == pytest.approx(100 * SPEED_12KN * math.sin(math.radians(33.0)), rel=1e-12)
+
+
+def test_an_internal_step_below_1_ms_is_refused():
+    """Found by fuzzing the FMU: internal_step = 1e-300 s made one doStep run for ever."""
+    from dataclasses import replace
+    from navgame.models.ship import MIN_INTERNAL_STEP
+    for step in (1e-300, 5e-324, MIN_INTERNAL_STEP / 2):
+        with pytest.raises(ValueError, match="internal_step"):
+            NomotoShip(replace(ShipParameters.mariner(SPEED_12KN), internal_step=step))
+    NomotoShip(replace(ShipParameters.mariner(SPEED_12KN), internal_step=MIN_INTERNAL_STEP))
+
+
+@pytest.mark.parametrize("duration", [1e300, 1e7, float("inf"), float("nan"), -1.0])
+def test_an_endless_or_invalid_duration_is_refused_at_once(duration):
+    ship = NomotoShip(ShipParameters.mariner(SPEED_12KN))
+    with pytest.raises(ValueError, match="step"):
+        ship.advance(duration, 1.0)

@@ -70,3 +70,17 @@ def test_own_max_zero_leaves_only_the_reference_course():
 def test_invalid_progressions_name_the_field(fields, name):
     with pytest.raises(ValueError, match=name):
         StrategySet(*fields)
+
+
+def test_more_than_180_steps_are_refused_naming_the_field():
+    """Found by fuzzing the FMU: own_alteration_step = 5e-324 rad (or 1e-5) asked for 10^5 ...
+    10^320 strategies and a decision that never ended; at most 180 steps per progression."""
+    from navgame.models.strategies import MAX_STEPS
+    assert MAX_STEPS == 180
+    finest = StrategySet(math.pi, math.pi / 180, math.pi, math.pi / 180)
+    assert (finest.own_count, finest.target_count) == (181, 361)
+    for fields, name in (((1.0, 1e-5, 0.5, 0.5), "own_max_alteration"),
+                         ((0.5, 0.5, 2.28e-318, 5e-324), "target_max_alteration"),
+                         ((math.pi, math.pi / 181, 0.5, 0.5), "own_max_alteration")):
+        with pytest.raises(ValueError, match=f"{name}.*at most 180 steps"):
+            StrategySet(*fields)

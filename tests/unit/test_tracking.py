@@ -338,3 +338,45 @@ def test_target_arrays_must_fill_the_capacity():
 def test_invalid_capacity_is_refused():
     with pytest.raises(ValueError, match="capacity"):
         ArpaTracker(0)
+
+
+def _loop_schedule(first, scans, period, time):
+    """The scan schedule rule, one period at a time (the reference for the computed one)."""
+    while first + scans * period <= time + tracking.SCAN_TIME_TOLERANCE:
+        scans += 1
+    return scans
+
+
+@pytest.mark.parametrize("period", [2.5, 0.1, 3.3, 7.0])
+def test_the_computed_scan_schedule_is_the_one_period_at_a_time_rule(period):
+    tracker = ArpaTracker(1, SensorParameters(scan_period=period), seed=1)
+    times = [0.0, 0.05, 0.1, 0.2, 2.4999999, 2.5, 2.5000004, 3.0, 7.5, 7.7, 99.9, 100.0, 1234.5678]
+    expected = 0
+    for t in times:
+        scanned = tracker.observe(t, own_at(t), [5000.0], [0.0], [True])
+        if scanned:
+            expected = _loop_schedule(0.0, expected, period, t)
+        assert tracker.scans == expected, t
+
+
+def test_a_long_gap_or_a_huge_time_does_not_stall_the_scan_schedule():
+    """Found by fuzzing the FMU: one observation after a long gap (or at a time where one
+    scan period is below the resolution of the time) counted the schedule on one period at a
+    time, for hours or for ever. Now it is computed."""
+    import time
+    tracker = ArpaTracker(1, seed=1)
+    start = time.perf_counter()
+    assert tracker.observe(1e17, own_at(0.0), [5000.0], [0.0], [True])
+    assert tracker.observe(1e17 + 16.0, own_at(0.0), [5000.0], [0.0], [True])
+    assert tracker.observe(2e17, own_at(0.0), [5000.0], [0.0], [True])
+    assert tracker.observe(2e17 + 64.0, own_at(0.0), [5000.0], [0.0], [True])   # still scanning
+    assert time.perf_counter() - start < 1.0
+    assert tracker.status[0] == TrackStatus.TRACKED                  # four scans, four hits
+
+
+def test_a_scan_period_below_the_radar_minimum_is_refused():
+    with pytest.raises(ValueError, match="scan_period"):
+        SensorParameters(scan_period=5e-324)
+    with pytest.raises(ValueError, match="scan_period"):
+        SensorParameters(scan_period=0.05)
+    assert SensorParameters(scan_period=0.1).scan_period == 0.1

@@ -1,0 +1,73 @@
+"""``navgame sensitivity SCENARIO --out DIR [--scheduler ADDR] [--workers N]`` (DESIGN.md §8).
+
+The article's §4.2 sensitivity study as a Dask sweep (:mod:`navgame.orchestration.sensitivity`).
+Exit status 0 when every run completed, 3 when some failed (their rows have no dynamic value),
+2 on invalid input.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .errors import EXIT_OK, EXIT_SIMULATION_FAILURE
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
+    return value
+
+
+def _components(text: str) -> tuple[str, ...]:
+    return tuple(part.strip() for part in text.split(",") if part.strip())
+
+
+def register(subparsers) -> None:
+    """Add the ``sensitivity`` subcommand."""
+    from navgame.models.sensitivity import COMPONENTS
+    p = subparsers.add_parser("sensitivity", help="sensitivity of the collision risk to state "
+                              "errors (article §4.2, eq. 10) as a Dask sweep")
+    p.add_argument("scenario", help="scenario TOML file with a [control] table")
+    p.add_argument("--out", default="results/sensitivity", help="output directory; an "
+                   "interrupted sweep restarted on it runs only what is missing")
+    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler "
+                   "(tcp://host:8786); default: a local cluster")
+    p.add_argument("--workers", type=_positive_int, default=2,
+                   help="worker processes of the local cluster (1 thread each; default 2)")
+    p.add_argument("--engine", choices=["inprocess", "fmu"], default="inprocess",
+                   help="co-simulation engine of the runs (same results; default inprocess)")
+    p.add_argument("--sets", default="ABCDE", help="strategy sets (default ABCDE)")
+    p.add_argument("--components", type=_components, default=COMPONENTS,
+                   help=f"comma-separated subset of {','.join(COMPONENTS)}")
+    p.add_argument("--stop-time-s", type=float, default=None,
+                   help="override the scenario's stop time (short test sweeps)")
+    p.add_argument("--keep-noise", action="store_true",
+                   help="keep the random sensor errors on (default: sigmas 0, the bias alone)")
+    p.add_argument("--retries", type=int, default=2, help="retries of a task that raised")
+    p.add_argument("--report-only", action="store_true",
+                   help="run nothing: rebuild sensitivity.csv, the figures and the report from "
+                        "the run files in --out (also when the navgame code changed since)")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(handler=cmd_sensitivity)
+
+
+def cmd_sensitivity(args) -> int:
+    from .sensitivity import SweepConfig, run_sensitivity
+    config = SweepConfig(sets=tuple(args.sets.upper()), components=tuple(args.components),
+                         noise=args.keep_noise, stop_time_s=args.stop_time_s,
+                         engine=args.engine, retries=args.retries)
+    result = run_sensitivity(args.scenario, args.out, config, scheduler=args.scheduler,
+                             workers=args.workers, report_only=args.report_only,
+                             progress=not args.no_progress and sys.stderr.isatty())
+    print(f"{len(result.rows)} points, {result.runs_total} runs ({result.runs_reused} reused, "
+          f"{result.runs_executed} run now) in {result.wall_time_s:.1f} s; results in {args.out}: "
+          f"sensitivity.csv, figure_9..12.png, REPRODUCTION_sensitivity.md, runs/")
+    if result.failures:
+        print("navgame: failed runs: " + ", ".join(f"{k} ({v})" for k, v in sorted(result.failures.items())),
+              file=sys.stderr)
+        return EXIT_SIMULATION_FAILURE
+    return EXIT_OK

@@ -1,0 +1,85 @@
+"""``navgame export ssp``: an SSP 1.0 package fmpy validates and runs, and what it holds."""
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy.ssp.ssd import read_ssd
+
+from navgame.orchestration.export_ssp import fmpy_parameter_set, prefix_free_names
+
+ROOT = Path(__file__).resolve().parents[2]
+TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"
+DEMO = ROOT / "scenarios" / "demo_two_ships.toml"
+
+
+def navgame(*args):
+    return subprocess.run([sys.executable, "-m", "navgame.orchestration.cli", *map(str, args)],
+                          capture_output=True, text=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def ssp(fmu_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("ssp")
+    proc = navgame("export", "ssp", TABLE1, "--out", out, "--fmu-dir", fmu_dir, "--strategy-set", "D")
+    assert proc.returncode == 0, proc.stderr
+    return out / "lisowski2023_table1.ssp"
+
+
+def test_package_holds_the_ssd_and_the_fmus_and_fmpy_validates_it(ssp):
+    with zipfile.ZipFile(ssp) as archive:
+        assert sorted(archive.namelist()) == ["SystemStructure.ssd", "resources/ArpaTracker.fmu",
+                                              "resources/GameController.fmu", "resources/ShipDynamics.fmu"]
+    ssd = read_ssd(str(ssp), validate=True)      # fmpy checks it against the SSP 1.0 schema
+    names = [e.name for e in ssd.system.elements]
+    assert names[:3] == ["own", "target_1_", "target_2"] and "target_10" in names and len(names) == 17
+    assert len(ssd.system.connections) == 163
+
+
+def test_start_values_are_inline_parameter_sets_fmpy_can_apply(ssp):
+    parameters = {p.name: p for p in fmpy_parameter_set(ssp).parameters}
+    assert parameters["own.speed"].type == "Real"
+    assert float(parameters["own.speed"].value) == pytest.approx(12 * 1852 / 3600)
+    assert parameters["tracker.seed"].value == "1"
+    assert float(parameters["controller.own_alteration_step"].value) == np.radians(5.0)   # set D
+    present = sorted(n for n in parameters if n.endswith(".present"))
+    assert len(present) == 14 and all(parameters[n].value == "true" for n in present)   # no 'false'
+    assert "target_1_.speed" in parameters and "target_1.speed" not in parameters
+
+
+def test_connectors_are_connected_variables_and_probes_only(ssp):
+    ssd = read_ssd(str(ssp))
+    own = next(e for e in ssd.system.elements if e.name == "own")
+    kinds = {c.name: c.kind for c in own.connectors}
+    assert kinds["course_order"] == "input" and kinds["north"] == "output" and "speed" not in kinds
+    target = next(e for e in ssd.system.elements if e.name == "target_3")
+    assert "course_order" not in {c.name for c in target.connectors}      # unconnected input: a parameter
+
+
+def test_fmpy_simulate_ssp_runs_the_package(ssp):
+    from fmpy.ssp.simulation import simulate_ssp
+    result = simulate_ssp(str(ssp), stop_time=120.0, step_size=1.0, parameter_set=fmpy_parameter_set(ssp))
+    assert len(result) == 120
+    assert result["own.north"][-1] == pytest.approx(121 * 12 * 1852 / 3600, rel=0.02)
+    assert result["controller.decision_count"][-1] == 2
+
+
+def test_timed_events_are_refused_without_writing(fmu_dir, tmp_path):
+    out = tmp_path / "demo"
+    proc = navgame("export", "ssp", DEMO, "--out", out, "--fmu-dir", fmu_dir)
+    assert proc.returncode == 2 and "timed events" in proc.stderr and "export osp" in proc.stderr
+    assert "Traceback" not in proc.stderr and not out.exists()
+
+
+@pytest.mark.parametrize("names, expected", [
+    (["own", "target_1", "target_10", "tracker"], ["own", "target_1_", "target_10", "tracker"]),
+    (["a", "a_", "ab"], ["c1_a", "c2_a_", "c3_ab"]),
+    (["x", "y"], ["x", "y"]),
+])
+def test_prefix_free_names(names, expected):
+    mapped = prefix_free_names(names)
+    assert [mapped[n] for n in names] == expected
+    values = [mapped[n] for n in names]
+    assert not any(i != j and b.startswith(a) for i, a in enumerate(values) for j, b in enumerate(values))

@@ -1,0 +1,113 @@
+"""Verdicts of REPRODUCTION_sensitivity.md on synthetic sweeps whose answers are known."""
+import math
+
+import pytest
+
+from navgame.orchestration.sensitivity import AXES
+from navgame.orchestration.sensitivity_report import (claims, conclusion_angular,
+                                                      conclusion_speed, conclusion_strategies,
+                                                      conclusion_trend, halving_error, notes,
+                                                      requirement, write_figures,
+                                                      write_reproduction)
+
+COUNTS = (5, 6, 7, 16, 38)
+
+
+def sweep(law, components=tuple(AXES), key="s_dynamic"):
+    """Rows on the real grids with ``s = law(component, delta, n)``."""
+    rows = []
+    for c in components:
+        for n in COUNTS:
+            for d in AXES[c].deltas:
+                s = law(c, d, n)
+                rows.append({"component": c, "delta": d, "n": n, "s_static": s, "s_dynamic": s,
+                             "run_id": f"{c}{d}{n}"})
+    return rows
+
+
+def linear(c, d, n):
+    """s proportional to the error relative to its permissible range, larger for angles."""
+    scale = {"psi0": 0.5, "psik": 0.6, "Nk": 0.4}.get(c, 0.1)
+    return scale * d / max(abs(x) for x in AXES[c].deltas) * 10.0 / n
+
+
+def test_linear_sensitivity_meets_every_accuracy_requirement():
+    rows = sweep(linear)
+    for c in ("V0", "Vk", "psi0", "psik", "Dk", "Nk"):
+        r = requirement(rows, c, "s_dynamic")
+        assert r["ratio"] == pytest.approx(0.4) and r["verdict"] == "reproduces"
+    # a straight line through 0 stays below half its end value up to half the range
+    assert halving_error(rows, "V0", "s_dynamic") == pytest.approx(0.25)
+    assert halving_error(rows, "Nk", "s_dynamic") == pytest.approx(0.125)
+
+
+def test_a_step_sensitivity_does_not_meet_them():
+    rows = sweep(lambda c, d, n: 0.0 if d == 0 else 0.3)
+    r = requirement(rows, "Dk", "s_dynamic")
+    assert r["ratio"] == pytest.approx(1.0) and r["verdict"] == "does not reproduce"
+    assert halving_error(rows, "Dk", "s_dynamic") == pytest.approx(0.005)
+    none = requirement(sweep(lambda c, d, n: 0.0), "Dk", "s_dynamic")
+    assert none["verdict"].startswith("not measurable")
+
+
+def test_angular_claim_follows_the_ranking():
+    assert conclusion_angular(sweep(linear), "s_dynamic")["verdict"] == "reproduces"
+    assert conclusion_angular(sweep(linear), "s_dynamic")["ranking"][:3] == ["psik", "psi0", "Nk"]
+    speed_heavy = sweep(lambda c, d, n: (1.0 if c == "Vk" else 0.01) * abs(d))
+    assert conclusion_angular(speed_heavy, "s_dynamic")["verdict"] == "does not reproduce"
+    only_linear = sweep(linear, components=("V0", "Dk"))
+    assert conclusion_angular(only_linear, "s_dynamic")["verdict"] == "not measurable"
+
+
+def test_trend_speed_and_strategy_claims():
+    rows = sweep(linear)
+    assert conclusion_trend(rows, "s_dynamic", "Ds", +1, "x")["verdict"] == "reproduces"
+    assert conclusion_trend(rows, "s_dynamic", "ts", -1, "x")["verdict"].startswith("does not")
+    assert conclusion_speed(rows, "s_dynamic")["verdict"] == "reproduces"
+    assert conclusion_strategies(rows, "s_dynamic")["verdict"] == "reproduces"
+    mixed = sweep(lambda c, d, n: linear(c, d, n) * (n if c in ("Ds", "ts") else 1) ** 2)
+    assert conclusion_strategies(mixed, "s_dynamic")["verdict"] == \
+        "reproduces for 6 of 8 components"
+    flat_ds = sweep(lambda c, d, n: 0.0)
+    assert "no sensitivity" in conclusion_trend(flat_ds, "s_dynamic", "Ds", +1, "x")["verdict"]
+    under_worse = sweep(lambda c, d, n: -linear(c, d, n))
+    assert conclusion_speed(under_worse, "s_dynamic")["verdict"].startswith("does not")
+
+
+def test_report_and_figures_are_written(tmp_path):
+    rows = sweep(linear)
+    rows[0]["s_dynamic"] = math.nan
+    write_figures(tmp_path, rows)
+    assert all((tmp_path / f"figure_{k}.png").stat().st_size > 10_000 for k in (9, 10, 11, 12))
+    meta = {"scenario": "t.toml", "title": "T", "seed": 1, "safe_distance_nm": 1.0,
+            "decision_period_s": 60.0, "stop_time_s": 600.0, "noise": False,
+            "engine": "inprocess", "runs": 3,
+            "invocations": [{"number": 1, "executed": 3, "reused": 0, "workers": 2,
+                             "wall_time_s": 12.0}]}
+    text = write_reproduction(tmp_path, rows, meta, ["a note"]).read_text()
+    assert len(claims(rows, "s_static")) == 11
+    table = [line for line in text.splitlines() if line.startswith("| sensitivity is greatest")]
+    assert len(table) == 1 and table[0].count(" | ") == 4        # pipes inside cells escaped
+    assert "**reproduces**" in text and "- a note" in text and "wall time 12 s" in text
+
+
+def test_notes_state_what_the_runs_show():
+    rows = sweep(lambda c, d, n: 0.0 if c in ("psi0", "Nk") or d == 0 else 0.1 * d)
+    for r in rows:
+        r["run_id"] = "E_baseline" if (r["delta"] == 0 and r["n"] == 38) else r["run_id"]
+    records = {"E_baseline": {"strategy_set": "E", "component": None, "delta": 0.0,
+                              "min_distance_nm": 0.54, "closest_target": 7,
+                              "time_at_fallback_s": {"0": 100.0, "1": 0.0, "2": 1300.0}},
+               "C_Ds_+75pct": {"strategy_set": "C", "component": "Ds", "delta": 75.0,
+                               "min_distance_nm": 0.002, "closest_target": 11,
+                               "time_at_fallback_s": {"2": 900.0}}}
+    text = "\n".join(notes(rows, records, 1.0))
+    measured = [r for r in rows if r["component"] in ("V0", "psi0", "Vk", "psik", "Dk", "Nk")
+                and r["delta"] != 0]
+    zeros = sum(1 for r in measured if r["component"] in ("psi0", "Nk"))
+    assert f"{zeros} of {len(measured)} points" in text
+    assert "psi_0: no decision changed" in text and "N_k: no decision changed" in text
+    assert "n = 38 (set E) itself passes target 7 at 0.54 nm" in text and "1300 s" in text
+    assert "1 runs pass a target closer than 0.1 nm" in text and "D_s +75 %" in text
+    assert "target(s) 11" in text
+    assert f"n = 5: {len([r for r in measured if r['n'] == 5]) - zeros // 5} of " in text
