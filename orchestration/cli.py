@@ -109,8 +109,10 @@ def cmd_run(args) -> int:
     summary, recording = run_scenario(scenario, name, out, options, overwrite=args.overwrite)
     if schema_request is not None:
         schema_request.write(scenario, recording)
-    print(f"results in {out}: final deviation {summary['final_deviation_nm']:.3f} nm, "
-          f"min distance {summary['min_distance_nm']:.3f} nm, D_s violations "
+    def nm(value):
+        return "n/a" if value is None else f"{value:.3f} nm"
+    print(f"results in {out}: final deviation {nm(summary['final_deviation_nm'])}, "
+          f"min distance {nm(summary['min_distance_nm'])}, D_s violations "
           f"{summary['ds_violations']}, wall time {summary['wall_time_s']:.2f} s")
     if recording.interrupted_by:
         print(f"navgame: {recording.error}; partial results written (complete: false)", file=sys.stderr)

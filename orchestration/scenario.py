@@ -23,6 +23,8 @@ from .errors import ScenarioError
 #: ShipDynamics integrates with this fixed step; communication steps are whole multiples.
 SHIP_INTERNAL_STEP_S = 0.1
 STRATEGY_SET_NAMES = ("A", "B", "C", "D", "E")
+#: the GameController's own limit (navgame.models.strategies): 1 deg steps over 180 deg
+MAX_STRATEGY_STEPS = 180
 #: Two ships closer than this at the start are "at the same position".
 MIN_INITIAL_SEPARATION_M = 1.0
 
@@ -126,6 +128,11 @@ class Control(_Strict):
                              "target_max_deg, target_step_deg")
         if self.strategy_set is None and all(v is None for v in custom):
             object.__setattr__(self, "strategy_set", "E")
+        for side in ("own", "target"):
+            top, step = getattr(self, f"{side}_max_deg"), getattr(self, f"{side}_step_deg")
+            if top is not None and step is not None and top / step > MAX_STRATEGY_STEPS:
+                raise ValueError(f"{side}_max_deg / {side}_step_deg = {top / step:g}: at most "
+                                 f"{MAX_STRATEGY_STEPS} steps per progression")
         return self
 
 
@@ -142,7 +149,7 @@ class Sensors(_Strict):
     bearing_bias_deg: Annotated[float, Field(ge=-30.0, le=30.0)] = 0.0
     target_course_bias_deg: Annotated[float, Field(ge=-30.0, le=30.0)] = 0.0
     target_speed_bias_kn: Annotated[float, Field(ge=-10.0, le=10.0)] = 0.0
-    scan_period_s: Optional[Annotated[float, Field(gt=0.0, le=60.0)]] = None
+    scan_period_s: Optional[Annotated[float, Field(ge=0.1, le=60.0)]] = None
     max_range_nm: Optional[Annotated[float, Field(gt=0.0, le=96.0)]] = None
 
 

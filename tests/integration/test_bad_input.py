@@ -58,6 +58,11 @@ SCENARIO_CASES = {
     "weights_all_zero": (edit("weights = { distance = 0.4, time = 0.4, range = 0.5 }",
                               "weights = { distance = 0, time = 0, range = 0 }", TABLE1_TEXT),
                          ["control.weights", "> 0"]),
+    "too_many_strategies": (edit('strategy_set = "E"', 'own_max_deg = 60\nown_step_deg = 0.25\n'
+                                 'target_max_deg = 30\ntarget_step_deg = 30', TABLE1_TEXT),
+                            ["control", "at most 180 steps"]),
+    "scan_period_too_short": (TABLE1_TEXT.replace("[[targets]]", "[sensors]\nscan_period_s = 0.05\n\n[[targets]]", 1),
+                              ["sensors.scan_period_s"]),
     "manoeuvres_with_control": (edit('name = "own"', 'name = "own"\nmanoeuvres = [{ time_s = 5, course_deg = 9 }]',
                                      TABLE1_TEXT), ["own_ship.manoeuvres", "[control]"]),
 }
