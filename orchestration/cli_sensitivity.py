@@ -6,20 +6,10 @@ Exit status 0 when every run completed, 3 when some failed (their rows have no d
 """
 from __future__ import annotations
 
-import argparse
 import sys
 
+from .cli import _positive_int
 from .errors import EXIT_OK, EXIT_SIMULATION_FAILURE
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
-    return value
 
 
 def _components(text: str) -> tuple[str, ...]:

@@ -112,17 +112,8 @@ def xml_bytes(root: Element) -> bytes:
 
 def prepare_export_dir(out: str | Path, produced: list[str], overwrite: bool) -> Path:
     """Check that ``out`` can take the export (nothing is written here)."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise InvalidInputError(f"--out {out}: exists and is not a directory")
-    if out.is_dir():
-        existing = [name for name in produced if (out / name).exists()]
-        if existing and not overwrite:
-            raise InvalidInputError(f"--out {out}: already holds {', '.join(existing)}; choose another "
-                                    f"directory or pass --overwrite")
-        if not os.access(out, os.W_OK | os.X_OK):
-            raise InvalidInputError(f"--out {out}: directory is not writable")
-    return out
+    from .results import prepare_output_dir
+    return prepare_output_dir(out, overwrite, produced, what="an export")
 
 
 def copy_atomically(source: Path, target: Path) -> None:

@@ -55,15 +55,16 @@ def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def prepare_output_dir(out: str | Path, overwrite: bool = False) -> Path:
-    """Check that ``out`` can take results (without writing anything yet)."""
+def prepare_output_dir(out: str | Path, overwrite: bool = False,
+                       produced: tuple[str, ...] | list[str] = RESULT_FILES, what: str = "results") -> Path:
+    """Check that ``out`` can take the files ``produced`` (without writing anything yet)."""
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out {out}: exists and is not a directory")
     if out.is_dir():
-        existing = [name for name in RESULT_FILES if (out / name).exists()]
+        existing = [name for name in produced if (out / name).exists()]
         if existing and not overwrite:
-            raise InvalidInputError(f"--out {out}: already holds results ({', '.join(existing)}); "
+            raise InvalidInputError(f"--out {out}: already holds {what} ({', '.join(existing)}); "
                                     f"choose another directory or pass --overwrite")
         if not os.access(out, os.W_OK | os.X_OK):
             raise InvalidInputError(f"--out {out}: directory is not writable")

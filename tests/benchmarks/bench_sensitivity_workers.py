@@ -9,7 +9,8 @@ the sweep's grid, inprocess engine) are executed as Dask tasks -- exactly what
 writing its own run file) -- first on a ``LocalCluster`` of 1 worker, then of 2 workers
 (processes, 1 thread each). The clock runs from the first submit to the last result; cluster
 start-up and the workers' first imports (a warm-up call on every worker) are excluded. Printed:
-runs per minute for each cluster, and their ratio (best of ``--repeats`` alternations). Anything
+runs per minute for each cluster, and their ratio: per pair, from the best walls of the
+``--repeats`` alternations, and in the pair where other processes used the least CPU. Anything
 else running on the machine makes the ratio smaller, so each measurement also prints the CPU time
 other processes used meanwhile (machine busy time from /proc/stat minus the workers' and this
 process's own CPU time); trust a ratio only when that is near 0. Last, the same for plain
@@ -100,20 +101,26 @@ def main() -> None:
     specs = run_specs(base, config)
     print(f"{len(specs)} runs of Table 1, set {args.set}, stop time {base.simulation.stop_time_s:g} s, "
           f"fingerprint {fingerprint(base)}; load average before: {os.getloadavg()[0]:.2f}")
-    results = {1: [], 2: []}
+    pairs = []
     with tempfile.TemporaryDirectory() as tmp:
         for repeat in range(args.repeats):
+            pair = {}
             for workers in (1, 2):
                 wall, busy, ours, foreign = throughput(workers, specs, Path(tmp),
                                                        f"{repeat}_{workers}")
-                results[workers].append(wall)
+                pair[workers] = (wall, foreign)
                 print(f"{workers} worker(s): {wall:6.1f} s wall, {busy:6.1f} s summed run time, "
                       f"{60.0 * len(specs) / wall:5.1f} runs/min; CPU-s: ours {ours:5.1f}, other "
                       f"processes {foreign:5.1f}")
+            pairs.append(pair)
+            print(f"  pair {repeat + 1}: 2 workers / 1 worker = {pair[1][0] / pair[2][0]:.2f}x")
         scaling = machine_scaling()
-    best = {w: min(walls) for w, walls in results.items()}
-    print(f"throughput 2 workers / 1 worker: {best[1] / best[2]:.2f}x (best of {args.repeats}; "
-          f"load average after: {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs)")
+    best = {w: min(p[w][0] for p in pairs) for w in (1, 2)}
+    quiet = min(pairs, key=lambda p: p[1][1] + p[2][1])
+    print(f"throughput 2 workers / 1 worker: {best[1] / best[2]:.2f}x (best walls of "
+          f"{args.repeats}); in the quietest pair ({quiet[1][1] + quiet[2][1]:.1f} CPU-s used by "
+          f"other processes): {quiet[1][0] / quiet[2][0]:.2f}x; load average after: "
+          f"{os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
     print(f"the machine itself, right after: 2 processes of pure Python do {scaling:.2f}x the work "
           f"of 1 (2.00 = two free cores)")
 
