@@ -29,8 +29,8 @@ ordered course, turning at once, targets on their courses) for ``t_s + delta``
 the run's samples and the targets of ``r_k`` of eq. (6), computed from the *true* recorded
 positions and velocities of the ships (:func:`risk_history`) with the true ``D_s`` and ``T_s``.
 
->>> sensitivity(1.1, 1.0)
-0.10000000000000009
+>>> sensitivity(1.25, 1.0)
+0.25
 """
 from __future__ import annotations
 
@@ -57,7 +57,7 @@ def sensitivity(risk_erroneous, risk_true):
 
     Broadcasts over arrays.
 
-    >>> float(sensitivity(0.9, 1.2))
+    >>> float(sensitivity(1.5, 2.0))
     -0.25
     """
     r_e = np.asarray(risk_erroneous, dtype=float)
