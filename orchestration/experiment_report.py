@@ -8,7 +8,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .plots import draw_trajectories, encounter_limits, save_figure  # noqa: E402
+from .plots import draw_trajectories, save_figure, style_chart  # noqa: E402
 from .results import atomic_write_text, load_recording  # noqa: E402
 from .scenario import Scenario  # noqa: E402
 
@@ -53,13 +53,7 @@ def write_figures(out: Path, scenario: Scenario, rows: list[dict], runs_dir: Pat
                          f"{other['min_distance_nm']:.2f} nm")
             ax.set_title(f"set {s}: {label}\nfinal deviation {row['final_deviation_nm']:.2f} nm, "
                          f"min distance {row['min_distance_nm']:.2f} nm{extra}", fontsize=9)
-            xlim, ylim = encounter_limits(rec, names)
-            ax.set_xlim(*xlim)
-            ax.set_ylim(*ylim)
-            ax.set_aspect("equal", adjustable="box")
-            ax.set_xlabel("east (nm)")
-            ax.set_ylabel("north (nm)")
-            ax.grid(True, lw=0.3)
+            style_chart(ax, rec, names)
             ax.legend(fontsize=7, loc="lower right")
         save_figure(fig, out / f"figure_set_{s}.png")
     fig, ax = plt.subplots(figsize=(6, 4))

@@ -60,16 +60,21 @@ def trajectory_figure(path: Path, recording: Recording, target_names: list[str],
     draw_trajectories(ax, recording, target_names, safe_distance_nm,
                       colour=ALGORITHM_COLOURS.get(algorithm, "tab:blue"),
                       label=f"own ship ({algorithm})" if algorithm else "own ship")
+    ax.set_title(title, fontsize=9)
+    style_chart(ax, recording, target_names)
+    ax.legend(loc="best", fontsize=8)
+    save_figure(fig, path)
+
+
+def style_chart(ax, recording: Recording, target_names: list[str]) -> None:
+    """Encounter-area limits, equal scale, nm axes and grid: the article's chart style."""
     xlim, ylim = encounter_limits(recording, target_names)
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("east (nm)")
     ax.set_ylabel("north (nm)")
-    ax.set_title(title, fontsize=9)
     ax.grid(True, lw=0.3)
-    ax.legend(loc="best", fontsize=8)
-    save_figure(fig, path)
 
 
 def save_figure(fig, path: Path) -> None:
