@@ -55,6 +55,7 @@ FMU_SPECS: tuple[FmuSpec, ...] = (
             takes_capacity=True),
     FmuSpec("GameController", "game_controller_slave", "GameControllerSlave", ("numpy", "scipy"),
             takes_capacity=True),
+    FmuSpec("TargetBehaviour", "target_behaviour_slave", "TargetBehaviourSlave", ("numpy", "scipy")),
 )
 
 

@@ -62,11 +62,43 @@ class OwnShip(ShipOptions):
     course_deg: Angle
 
 
+BehaviourName = Literal["keep-course", "colregs", "adversarial", "random"]
+
+
 class Target(ShipOptions):
     speed_kn: Speed
     course_deg: Angle
     distance_nm: Annotated[float, Field(gt=0.0, le=200.0)]
     bearing_deg: Angle
+    #: this target's behaviour; default: ``[behaviour] kind`` when that table is given
+    behaviour: Optional[BehaviourName] = None
+
+
+class Behaviour(_Strict):
+    """How the targets steer (one ``TargetBehaviour`` FMU per target, see navgame.models.behaviour).
+
+    The target strategy set defaults to the ``[control]`` one (the game the own ship solves),
+    D_s, T_s and the weights likewise; without ``[control]`` to set E's ±60° in 5° steps, 1 nm,
+    6 min and the dense-traffic weights.
+    """
+
+    kind: BehaviourName = "keep-course"
+    decision_period_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 60.0
+    max_alteration_deg: Optional[Annotated[float, Field(ge=0.0, le=180.0)]] = None
+    alteration_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
+    assessment_range_nm: Annotated[float, Field(gt=0.0, le=100.0)] = 8.0
+    stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 0.5
+    random_mean_interval_s: Annotated[float, Field(gt=0.0, le=86400.0)] = 600.0
+
+    @model_validator(mode="after")
+    def _steps(self):
+        top, step = self.max_alteration_deg, self.alteration_step_deg
+        if (top is None) != (step is None):
+            raise ValueError("give both max_alteration_deg and alteration_step_deg, or neither")
+        if top is not None and top / step > MAX_STRATEGY_STEPS:
+            raise ValueError(f"max_alteration_deg / alteration_step_deg = {top / step:g}: at most "
+                             f"{MAX_STRATEGY_STEPS} steps")
+        return self
 
 
 class Simulation(_Strict):
@@ -160,12 +192,17 @@ class Scenario(_Strict):
     targets: Annotated[list[Target], Field(min_length=1)]
     control: Optional[Control] = None
     sensors: Optional[Sensors] = None
+    behaviour: Optional[Behaviour] = None
 
     @model_validator(mode="after")
     def _consistent(self):
         if self.control is not None and self.own_ship.manoeuvres:
             raise ValueError("own_ship.manoeuvres cannot be combined with [control]: the game "
                              "controller steers the own ship")
+        for k, target in enumerate(self.targets, start=1):
+            if self.behaviour_of(k - 1) is not None and target.manoeuvres:
+                raise ValueError(f"targets[{k}].manoeuvres cannot be combined with a behaviour: "
+                                 "the TargetBehaviour component steers that target")
         positions = [(0.0, 0.0, "own_ship")] + [
             (*map(float, position_from_range_bearing(nm_to_m(t.distance_nm), deg_to_rad(t.bearing_deg))),
              f"targets[{k}]") for k, t in enumerate(self.targets, start=1)]
@@ -174,6 +211,13 @@ class Scenario(_Strict):
                 if math.hypot(n1 - n2, e1 - e2) < MIN_INITIAL_SEPARATION_M:
                     raise ValueError(f"{name1} and {name2} start at the same position")
         return self
+
+    def behaviour_of(self, index: int) -> str | None:
+        """Behaviour of target ``index`` (0-based), or None when no component steers it."""
+        own = self.targets[index].behaviour
+        if own is not None:
+            return own
+        return None if self.behaviour is None else self.behaviour.kind
 
     def target_names(self) -> list[str]:
         return [t.name or f"target_{k}" for k, t in enumerate(self.targets, start=1)]

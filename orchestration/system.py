@@ -7,7 +7,10 @@ master runs: one ``ShipDynamics`` per ship, one ``ArpaTracker``, and, when the s
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from navgame.models.kinematics import position_from_range_bearing
 from navgame.models.units import deg_to_rad, knots_to_mps, minutes_to_s, nm_to_m
@@ -20,6 +23,11 @@ CONTROLLER = "controller"
 SHIP_MODEL = "ShipDynamics"
 TRACKER_MODEL = "ArpaTracker"
 CONTROLLER_MODEL = "GameController"
+BEHAVIOUR_MODEL = "TargetBehaviour"
+#: name of the TargetBehaviour instance steering target ``name``
+BEHAVIOUR_SUFFIX = "_behaviour"
+BEHAVIOUR_CODES = {"keep-course": 0, "colregs": 1, "adversarial": 2, "random": 3}
+BEHAVIOUR_OUTPUTS = ("course_order", "course_alteration", "encounter", "decision_count")
 
 SHIP_OUTPUTS = ("north", "east", "course", "yaw_rate", "rudder_angle", "speed_over_ground")
 TRACK_OUTPUTS = ("status", "range", "bearing", "course", "speed", "dcpa", "tcpa", "north", "east")
@@ -167,6 +175,66 @@ def controller_parameters(scenario: Scenario) -> dict:
     }
 
 
+def behaviour_parameters(scenario: Scenario, index: int) -> dict:
+    """TargetBehaviour parameters (SI) of target ``index`` (0-based).
+
+    The target strategy set, D_s, T_s and the weights are those of the game the own ship solves
+    (``[control]``) unless ``[behaviour]`` sets the strategy set; the random seed is drawn from
+    the scenario seed and the target's number, so targets wander independently but reproducibly.
+    """
+    target = scenario.targets[index]
+    b = scenario.behaviour
+    c = scenario.control
+    if b is not None and b.max_alteration_deg is not None:
+        top, step = b.max_alteration_deg, b.alteration_step_deg
+    elif c is not None:
+        params = controller_parameters(scenario)
+        top, step = (math.degrees(params["target_max_alteration"]),
+                     math.degrees(params["target_alteration_step"]))
+    else:
+        top, step = STRATEGY_SETS_DEG["E"][2:]
+    values = {
+        "behaviour": BEHAVIOUR_CODES[scenario.behaviour_of(index)],
+        "reference_course": deg_to_rad(target.course_deg),
+        "max_alteration": deg_to_rad(top),
+        "alteration_step": deg_to_rad(step),
+        "seed": behaviour_seed(scenario.simulation.seed, index + 1),
+    }
+    if c is not None:
+        values.update(safe_distance=nm_to_m(c.safe_distance_nm), safe_time=minutes_to_s(c.safe_time_min),
+                      weight_distance=c.weights.distance, weight_time=c.weights.time,
+                      weight_range=c.weights.range, decision_horizon=minutes_to_s(c.decision_horizon_min))
+    if b is not None:
+        values.update(decision_period=b.decision_period_s,
+                      assessment_range=nm_to_m(b.assessment_range_nm),
+                      stand_on_release_range=nm_to_m(b.stand_on_release_range_nm),
+                      random_mean_interval=b.random_mean_interval_s)
+    return values
+
+
+def behaviour_seed(scenario_seed: int, target_number: int) -> int:
+    """A seed for target ``target_number``'s random behaviour: SeedSequence of (seed, number),
+    31 bits (an FMI Integer is 32-bit signed)."""
+    state = np.random.SeedSequence([int(scenario_seed), int(target_number)]).generate_state(1, np.uint32)
+    return int(state[0]) >> 1
+
+
+def _behaviour_wiring(scenario: Scenario, names: list[str]):
+    """TargetBehaviour components, their connections and probes, for targets that have one."""
+    components, connections, probes = [], [], []
+    own_motion = (("north", "north"), ("east", "east"), ("course", "course"), ("speed_over_ground", "speed"))
+    for index, name in enumerate(names):
+        if scenario.behaviour_of(index) is None:
+            continue
+        behaviour = name + BEHAVIOUR_SUFFIX
+        components.append(ComponentSpec(behaviour, BEHAVIOUR_MODEL, behaviour_parameters(scenario, index)))
+        connections += [Connection(OWN, src, behaviour, f"own.{dst}") for src, dst in own_motion]
+        connections += [Connection(name, src, behaviour, f"ship.{dst}") for src, dst in own_motion]
+        connections.append(Connection(behaviour, "course_order", name, "course_order"))
+        probes += [Probe(behaviour, v) for v in BEHAVIOUR_OUTPUTS]
+    return components, connections, probes
+
+
 def system_from_scenario(scenario: Scenario, *, capacity: int, with_tracker: bool = True) -> SystemDescription:
     """The co-simulation system of a scenario (see module docstring)."""
     names = scenario.target_names()
@@ -205,5 +273,9 @@ def system_from_scenario(scenario: Scenario, *, capacity: int, with_tracker: boo
                         for k in range(1, len(names) + 1) for v in TRACK_OUTPUTS]
         connections.append(Connection(CONTROLLER, "course_order", OWN, "course_order"))
         probes += [Probe(CONTROLLER, v) for v in CONTROLLER_OUTPUTS]
+    extra_components, extra_connections, extra_probes = _behaviour_wiring(scenario, names)
+    components += extra_components
+    connections += extra_connections
+    probes += extra_probes
     return SystemDescription(tuple(components), tuple(connections), tuple(sorted(events, key=lambda e: e.time)),
                              tuple(probes), scenario.simulation.step_s, scenario.simulation.n_steps)

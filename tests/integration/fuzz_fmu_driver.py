@@ -148,8 +148,17 @@ def controller_scene(draw, model):
     return scene
 
 
+@st.composite
+def behaviour_scene(draw, model):
+    scene = {}
+    for ship in ("own", "ship"):
+        scene.update({f"{ship}.north": draw(st.floats(-2e4, 2e4)), f"{ship}.east": draw(st.floats(-2e4, 2e4)),
+                      f"{ship}.course": draw(st.floats(0.0, TWO_PI)), f"{ship}.speed": draw(st.floats(0.0, 15.0))})
+    return scene
+
+
 SCENES = {"ShipDynamics": ship_scene, "ArpaTracker": tracker_scene,
-          "GameController": controller_scene}
+          "GameController": controller_scene, "TargetBehaviour": behaviour_scene}
 
 
 @st.composite
@@ -185,6 +194,8 @@ def cases(draw, model, name):
         (3, assignments(model, model.parameters, 3, wild=True))))
     if name == "GameController" and draw(st.integers(0, 3)) == 0:
         params.update(draw(progression()))
+    if name == "TargetBehaviour" and "behaviour" not in params:
+        params["behaviour"] = draw(st.integers(0, 3))            # every behaviour, not only 0
     start_time = draw(st.one_of(st.just(0.0), st.floats(0.0, 1e5)))
     scene = draw(SCENES[name](model))
     changes = weighted((1, st.just({})), (1, assignments(model, model.inputs, 3, wild=True)))
@@ -452,8 +463,15 @@ def _controller_ranges(real, ints, model, params, when):
     assert real["max_risk"] >= 0.0 and real["game_value"] >= 0.0, f"{real} {when}"
 
 
+def _behaviour_ranges(real, ints, model, params, when):
+    assert 0.0 <= real["course_order"] < TWO_PI + 1e-12, f"course_order {real} {when}"
+    limit = params.get("max_alteration", float(model.vars["max_alteration"].start))
+    assert abs(real["course_alteration"]) <= limit + 1e-9, f"course_alteration {real} {when}"
+    assert 0 <= ints["encounter"] <= 5 and ints["decision_count"] >= 0, f"{ints} {when}"
+
+
 RANGE_CHECKS = {"ShipDynamics": _ship_ranges, "ArpaTracker": _tracker_ranges,
-                "GameController": _controller_ranges}
+                "GameController": _controller_ranges, "TargetBehaviour": _behaviour_ranges}
 
 
 def main(argv=None) -> int:

@@ -1,4 +1,4 @@
-"""Fuzzing the three FMUs through fmpy (issue 9, part 3), and the bugs the fuzzing found.
+"""Fuzzing the four FMUs through fmpy (issue 9, part 3), and the bugs the fuzzing found.
 
 Each FMU type is fuzzed by ``fuzz_fmu_driver.py`` in its own subprocess (the three run in
 parallel), so that a crash of the host process fails the test instead of killing pytest. The
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import pytest
 
-MODELS = ("ShipDynamics", "ArpaTracker", "GameController")
+MODELS = ("ShipDynamics", "ArpaTracker", "GameController", "TargetBehaviour")
 EXAMPLES = int(os.environ.get("NAVGAME_FUZZ_EXAMPLES", "400"))
 DRIVER = Path(__file__).with_name("fuzz_fmu_driver.py")
 #: Wall-time limit of one driver run (the whole file takes well under this on an idle machine).
@@ -172,7 +172,7 @@ def test_a_value_reference_that_names_no_variable_is_refused_without_a_crash(fmu
     """Found by the fuzzer: a segmentation fault on the call after any exception in a
     get/set (here an unknown value reference; 2^32 - 1 even read the last variable)."""
     _ok(_run_host("""
-        for model in ("ShipDynamics", "ArpaTracker", "GameController"):
+        for model in ("ShipDynamics", "ArpaTracker", "GameController", "TargetBehaviour"):
             slave, vr = instance(model, "s")
             slave.exitInitializationMode()
             for bad in (len(vr), len(vr) + 1000, 2 ** 31, 2 ** 32 - 1):
@@ -187,7 +187,7 @@ def test_a_value_reference_that_names_no_variable_is_refused_without_a_crash(fmu
 
 def test_damaged_state_bytes_are_refused_and_the_instance_stays_usable(fmu_dir):
     _ok(_run_host("""
-        for model in ("ShipDynamics", "ArpaTracker", "GameController"):
+        for model in ("ShipDynamics", "ArpaTracker", "GameController", "TargetBehaviour"):
             slave, vr = instance(model, "s")
             slave.exitInitializationMode()
             slave.doStep(0.0, 1.0)
@@ -206,7 +206,7 @@ def test_a_non_finite_or_negative_step_is_refused(fmu_dir):
     """Found by the fuzzer: ArpaTracker answered doStep(0, nan) with OK and NaN tracks."""
     _ok(_run_host("""
         nan, inf = float("nan"), float("inf")
-        for model in ("ShipDynamics", "ArpaTracker", "GameController"):
+        for model in ("ShipDynamics", "ArpaTracker", "GameController", "TargetBehaviour"):
             for time_, step in ((0.0, nan), (0.0, inf), (0.0, -1.0), (nan, 1.0), (inf, 1.0)):
                 slave, vr = instance(model, "s")
                 slave.exitInitializationMode()

@@ -1,0 +1,555 @@
+"""COLREG encounter classification, the give-way alteration and a compliance assessment of a run.
+
+Pure numerics for Rules 8 and 13–17 of the International Regulations for Preventing Collisions
+at Sea (COLREG 1972) between two power-driven vessels in sight of one another, in the frame and
+units of DESIGN.md §3: positions ``north``, ``east`` (m), courses and bearings clockwise from
+north (rad), speeds (m/s), alterations positive to starboard. A ship's heading is taken equal to
+its course over ground (no leeway or drift angle).
+
+**Relative bearings.** With ``B`` the true bearing of the other vessel from this one,
+
+* ``beta  = B - course`` wrapped to (-pi, pi]: the other vessel seen from this vessel's heading
+  (``> 0`` starboard side, ``< 0`` port side);
+* ``alpha = (B + pi) - other_course`` wrapped to (-pi, pi]: this vessel seen from the other's
+  heading.
+
+Both are computed from the same position difference, so swapping the two vessels swaps ``beta``
+and ``alpha`` exactly (the classification is exactly antisymmetric, see below).
+
+**Sectors** (``overtaking_sector`` = 67.5 deg, the stern-light half-arc of Rule 21(d);
+``head_on_sector`` = 6 deg by default, the "nearly ahead / nearly reciprocal" of Rule 14):
+
+=====================  ==========================================================================
+encounter              condition (first match, after ``TCPA > 0``)
+=====================  ==========================================================================
+``NONE``               ``TCPA <= 0``: not closing (receding, or the range stays constant)
+``HEAD_ON``            ``|beta| <= s_h``, ``|alpha| <= s_h`` and the courses reciprocal within
+                       ``s_h``: ``|pi - |other_course - course|| <= s_h`` (Rule 14(a), (b))
+``OVERTAKING``         ``|alpha| > pi - s_o``: this vessel comes up with the other from more than
+                       22.5 deg abaft the other's beam (Rule 13(b)); this vessel keeps out of
+                       the way (Rule 13(a))
+``OVERTAKEN``          ``|beta| > pi - s_o``: the other comes up from more than 22.5 deg abaft
+                       this vessel's beam; this vessel stands on (Rule 17(a)(i))
+``CROSSING_GIVE_WAY``  otherwise (both within ``pi - s_o`` of the other's heading, i.e. forward
+                       of 22.5 deg abaft the beam) with ``beta - alpha > 0`` (Rule 15)
+``CROSSING_STAND_ON``  otherwise with ``beta - alpha < 0`` (Rules 15 and 17)
+``NONE``               otherwise: ``beta == alpha`` (within :data:`SIDE_TOLERANCE`), i.e.
+                       exactly reciprocal courses on parallel tracks, outside the head-on
+                       sector: the tracks never cross and neither Rule 14 nor 15 applies
+=====================  ==========================================================================
+
+The stern-sector boundary is strict: at exactly 112.5 deg from the heading a vessel is *not*
+overtaking (Rule 13(b): "more than 22.5 degrees abaft her beam"); the head-on sector is closed
+(``<= s_h``). The three head-on conditions are not redundant: ``|beta|, |alpha| <= s_h`` alone
+would allow course errors up to ``2 s_h``.
+
+*Crossing roles.* Rule 15 says that the vessel "which has the other on her own starboard side"
+keeps out of the way. On a collision course the two relative bearings always have opposite
+signs (the two ships and the collision point form a triangle, traversed in opposite senses from
+the two ships), so ``beta > 0 > alpha`` (give way) or ``beta < 0 < alpha`` (stand on), and the
+rule ``beta - alpha > 0`` is exactly Rule 15. In a near-miss geometry both vessels may see each
+other on the same side; then the one that sees the other further to starboard gives way. The
+criterion is antisymmetric, so whenever A is ``CROSSING_GIVE_WAY`` to B, B is
+``CROSSING_STAND_ON`` to A; head-on is symmetric; ``OVERTAKING`` and ``OVERTAKEN`` are each
+other's mirror (both at once is impossible while closing: the overtaken vessel's velocity points
+away from the overtaking one, whose velocity points towards it).
+
+>>> import math
+>>> # other vessel 4 nm on the starboard bow, steering west: this vessel gives way (Rule 15)
+>>> classify_encounter(0.0, 0.0, 0.0, 5.0, 5000.0, 5000.0, 1.5 * math.pi, 5.0).name
+'CROSSING_GIVE_WAY'
+>>> classify_encounter(5000.0, 5000.0, 1.5 * math.pi, 5.0, 0.0, 0.0, 0.0, 5.0).name
+'CROSSING_STAND_ON'
+"""
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kinematics import cpa
+from .metrics import angle_difference
+from .units import nm_to_m
+
+#: 112.5 deg: a relative bearing with a larger magnitude is more than 22.5 deg abaft the beam
+#: (Rule 13(b)); with the default ``overtaking_sector`` of 67.5 deg this is ``pi - 67.5 deg``.
+ABAFT_THE_BEAM_LIMIT = math.radians(112.5)
+#: ``|beta - alpha|`` (rad) at or below this counts as 0 (exactly reciprocal courses, passing
+#: clear outside the head-on sector: ``NONE``), so that rounding cannot pick a crossing role.
+SIDE_TOLERANCE = 1e-9
+#: Default ``assessment_range`` of :func:`assess_colregs`: 8 nm (the ARPA's long-range scale).
+DEFAULT_ASSESSMENT_RANGE = nm_to_m(8.0)
+#: Default ``stand_on_release_range`` of :func:`assess_colregs`: 2 nm.
+DEFAULT_STAND_ON_RELEASE_RANGE = nm_to_m(2.0)
+
+
+class Encounter(enum.IntEnum):
+    """Encounter type of one vessel with another, from the first vessel's point of view."""
+
+    NONE = 0                #: no encounter: receding, or outside every sector rule
+    HEAD_ON = 1             #: Rule 14: reciprocal or nearly reciprocal courses; both alter to starboard
+    CROSSING_GIVE_WAY = 2   #: Rule 15: the other vessel is on my starboard side, I give way
+    CROSSING_STAND_ON = 3   #: Rules 15/17: the other vessel is on my port side, I stand on
+    OVERTAKING = 4          #: Rule 13: I am overtaking the other, I give way
+    OVERTAKEN = 5           #: Rule 13: the other is overtaking me, I stand on
+
+
+_GIVE_WAY = frozenset({Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKING})
+_STAND_ON = frozenset({Encounter.CROSSING_STAND_ON, Encounter.OVERTAKEN})
+
+
+def _check_sectors(head_on_sector: float, overtaking_sector: float) -> None:
+    if not (math.isfinite(head_on_sector) and 0.0 <= head_on_sector <= 0.5 * math.pi):
+        raise ValueError(f"head_on_sector = {head_on_sector!r} must be in [0, pi/2] rad")
+    if not (math.isfinite(overtaking_sector) and 0.0 <= overtaking_sector <= 0.5 * math.pi):
+        raise ValueError(f"overtaking_sector = {overtaking_sector!r} must be in [0, pi/2] rad")
+
+
+def _relative_bearings(north, east, course, other_north, other_east, other_course):
+    """``(beta, alpha)``: the other seen from this heading, this seen from the other's heading.
+
+    Both in (-pi, pi], positive to starboard. ``alpha`` uses the negated position difference,
+    so that swapping the vessels swaps the results exactly.
+    """
+    d_north = np.subtract(other_north, north, dtype=float)
+    d_east = np.subtract(other_east, east, dtype=float)
+    beta = angle_difference(np.arctan2(d_east, d_north), course)
+    alpha = angle_difference(np.arctan2(-d_east, -d_north), other_course)
+    return beta, alpha
+
+
+def classify_encounters(north, east, course, speed, other_north, other_east, other_course,
+                        other_speed, *, head_on_sector: float = math.radians(6.0),
+                        overtaking_sector: float = math.radians(67.5)) -> np.ndarray:
+    """Vectorised :func:`classify_encounter`: the arguments broadcast; ``Encounter`` values as ints.
+
+    Parameters
+    ----------
+    north, east, course, speed
+        This vessel: position (m), course = heading (rad from north), speed (m/s).
+    other_north, other_east, other_course, other_speed
+        The other vessel, likewise.
+    head_on_sector
+        ``s_h`` (rad): half-width of "ahead or nearly ahead" and the tolerance of "reciprocal or
+        nearly reciprocal courses" of Rule 14; in [0, pi/2].
+    overtaking_sector
+        ``s_o`` (rad): half-width of the stern sector of Rule 13(b) (67.5 deg: more than 22.5 deg
+        abaft the beam); in [0, pi/2].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``int8`` array of :class:`Encounter` values with the broadcast shape (see the module
+        docstring for the sector definitions).
+
+    Examples
+    --------
+    >>> import math
+    >>> classify_encounters([0.0, 0.0], 0.0, 0.0, 5.0, [9000.0, -3000.0], 0.0,
+    ...                     [math.pi, 0.0], [5.0, 8.0]).tolist()   # head-on; overtaken from astern
+    [1, 5]
+    """
+    _check_sectors(float(head_on_sector), float(overtaking_sector))
+    _, tcpa = cpa(north, east, speed, course, other_north, other_east, other_speed, other_course)
+    beta, alpha = _relative_bearings(north, east, course, other_north, other_east, other_course)
+    beta, alpha, tcpa = np.broadcast_arrays(beta, alpha, tcpa)
+    closing = tcpa > 0.0
+    abaft_limit = math.pi - overtaking_sector
+    other_abaft = np.abs(beta) > abaft_limit          # the other is abaft my beam sector limit
+    this_abaft = np.abs(alpha) > abaft_limit          # I am abaft the other's beam sector limit
+    reciprocity = np.abs(math.pi - np.abs(angle_difference(other_course, course)))
+    head_on = (closing & (np.abs(beta) <= head_on_sector) & (np.abs(alpha) <= head_on_sector)
+               & (reciprocity <= head_on_sector))
+    forward = closing & ~head_on & ~other_abaft & ~this_abaft
+    side = beta - alpha                               # > 0: I see the other further to starboard
+    side = np.where(np.abs(side) <= SIDE_TOLERANCE, 0.0, side)
+    result = np.full(beta.shape, int(Encounter.NONE), dtype=np.int8)
+    result[head_on] = Encounter.HEAD_ON
+    result[closing & this_abaft & ~other_abaft] = Encounter.OVERTAKING
+    result[closing & other_abaft & ~this_abaft] = Encounter.OVERTAKEN
+    result[forward & (side > 0.0)] = Encounter.CROSSING_GIVE_WAY
+    result[forward & (side < 0.0)] = Encounter.CROSSING_STAND_ON
+    return result
+
+
+def classify_encounter(north: float, east: float, course: float, speed: float,
+                       other_north: float, other_east: float, other_course: float,
+                       other_speed: float, *, head_on_sector: float = math.radians(6.0),
+                       overtaking_sector: float = math.radians(67.5)) -> Encounter:
+    """The COLREG encounter of this vessel with the other one, from this vessel's point of view.
+
+    Rules 13 (overtaking), 14 (head-on) and 15 (crossing), with the sectors of the module
+    docstring: not closing (``TCPA <= 0``) is ``NONE``; head-on when each sees the other within
+    ``head_on_sector`` of its heading on courses reciprocal within ``head_on_sector``;
+    overtaking/overtaken when the vessel coming up is more than ``pi - overtaking_sector``
+    (112.5 deg) from the other's heading; crossing otherwise, the vessel that has the other on
+    its starboard side giving way.
+
+    Parameters
+    ----------
+    north, east, course, speed, other_north, other_east, other_course, other_speed, head_on_sector, overtaking_sector
+        As in :func:`classify_encounters` (scalars).
+
+    Returns
+    -------
+    Encounter
+
+    Examples
+    --------
+    >>> import math
+    >>> # a slower vessel 2 km ahead on the same course: this vessel is overtaking (Rule 13)
+    >>> classify_encounter(0.0, 0.0, 0.0, 7.0, 2000.0, 100.0, 0.0, 4.0).name
+    'OVERTAKING'
+    >>> classify_encounter(2000.0, 100.0, 0.0, 4.0, 0.0, 0.0, 0.0, 7.0).name
+    'OVERTAKEN'
+    >>> classify_encounter(0.0, 0.0, 0.0, 7.0, -2000.0, 0.0, 0.0, 4.0).name   # dropping astern
+    'NONE'
+    """
+    code = classify_encounters(north, east, course, speed, other_north, other_east, other_course,
+                               other_speed, head_on_sector=head_on_sector,
+                               overtaking_sector=overtaking_sector)
+    if code.ndim != 0:
+        raise ValueError("classify_encounter takes scalars; use classify_encounters for arrays")
+    return Encounter(int(code))
+
+
+def gives_way(encounter) -> bool:
+    """Whether this vessel must keep out of the way: head-on (Rule 14), crossing with the other on
+    its starboard side (Rule 15), overtaking (Rule 13).
+
+    >>> gives_way(Encounter.HEAD_ON), gives_way(Encounter.OVERTAKEN), gives_way(2)
+    (True, False, True)
+    """
+    return Encounter(int(encounter)) in _GIVE_WAY
+
+
+def stands_on(encounter) -> bool:
+    """Whether this vessel keeps course and speed (Rule 17(a)(i)): crossing with the other on its
+    port side (Rule 15), or being overtaken (Rule 13).
+
+    >>> stands_on(Encounter.CROSSING_STAND_ON), stands_on(Encounter.HEAD_ON)
+    (True, False)
+    """
+    return Encounter(int(encounter)) in _STAND_ON
+
+
+def give_way_alteration(north: float, east: float, course: float, speed: float,
+                        other_north: float, other_east: float, other_course: float,
+                        other_speed: float, safe_distance: float, *,
+                        step: float = math.radians(5.0),
+                        max_alteration: float = math.radians(90.0)) -> float:
+    """The smallest starboard alteration of this vessel's course that keeps clear of the other.
+
+    Rules 8 (action to avoid collision: passing at a safe distance) and 16 (the give-way vessel
+    keeps well clear), with Rules 14/15 (alter to starboard). Candidates are ``0, step, 2 step,
+    ...`` up to ``max_alteration`` (and ``max_alteration`` itself when it is not a multiple of
+    ``step``), tried in that order; a candidate ``a`` is sufficient when, with this vessel on
+    ``course + a`` at its speed and the other keeping course and speed
+    (:func:`navgame.models.kinematics.cpa`),
+
+    * ``DCPA >= safe_distance``, or
+    * ``TCPA <= 0``: the range opens from now on (the other passes clear astern). The kinematics
+      then report ``DCPA`` = the present range.
+
+    Parameters
+    ----------
+    north, east, course, speed
+        This vessel (m, rad, m/s).
+    other_north, other_east, other_course, other_speed
+        The other vessel (m, rad, m/s).
+    safe_distance
+        ``D_s`` (m), > 0.
+    step, max_alteration
+        Alteration step (> 0) and the largest alteration (>= 0, <= pi), rad.
+
+    Returns
+    -------
+    float
+        The alteration (rad, >= 0); ``max_alteration`` when no candidate suffices.
+
+    Examples
+    --------
+    >>> import math
+    >>> # head-on, 6 nm apart at 10 kn each, D_s = 1 nm
+    >>> a = give_way_alteration(0.0, 0.0, 0.0, 5.144, 11112.0, 0.0, math.pi, 5.144, 1852.0)
+    >>> round(math.degrees(a))
+    20
+    """
+    if not (math.isfinite(safe_distance) and safe_distance > 0.0):
+        raise ValueError(f"safe_distance = {safe_distance!r} must be finite and > 0")
+    if not (math.isfinite(step) and step > 0.0):
+        raise ValueError(f"step = {step!r} must be finite and > 0")
+    if not (math.isfinite(max_alteration) and 0.0 <= max_alteration <= math.pi):
+        raise ValueError(f"max_alteration = {max_alteration!r} must be in [0, pi] rad")
+    count = int(math.floor(max_alteration / step + 1e-9))
+    candidates = np.arange(count + 1) * step
+    if max_alteration - candidates[-1] > 1e-12:
+        candidates = np.append(candidates, max_alteration)
+    dcpa, tcpa = cpa(north, east, speed, course + candidates,
+                     other_north, other_east, other_speed, other_course)
+    sufficient = (dcpa >= safe_distance) | (tcpa <= 0.0)
+    return float(candidates[int(np.argmax(sufficient))]) if sufficient.any() else float(max_alteration)
+
+
+@dataclass(frozen=True)
+class ColregAssessment:
+    """COLREG assessment of one own-ship run against one target (see :func:`assess_colregs`).
+
+    Attributes
+    ----------
+    encounter
+        Classified (own ship's view) at ``first_time``; ``NONE`` if there never was risk.
+    first_time
+        s: the first sample within the assessment range with risk of collision
+        (``DCPA < D_s`` and ``TCPA > 0``); ``nan`` if never.
+    own_alteration
+        rad, signed (+ starboard): the largest-magnitude course change of the own ship from its
+        course at ``first_time`` over the window ``first_time`` ... closest approach; ``nan`` if
+        there never was risk.
+    starboard_when_give_way
+        Rules 14/15/16, for ``HEAD_ON`` and ``CROSSING_GIVE_WAY``: whether the first significant
+        alteration was to starboard (or, when there was none, whether the ships still passed at
+        ``>= D_s``); ``None`` otherwise.
+    no_port_for_starboard_bow
+        Rules 17(c)/19(d)(i)-like: for a target on the starboard bow at ``first_time``, whether
+        the own ship did not alter to port by ``significant`` or more; ``None`` otherwise.
+    stood_on
+        Rule 17(a)(i), for ``CROSSING_STAND_ON`` and ``OVERTAKEN``: whether the course stayed
+        within ``significant`` of the course at ``first_time`` until the release range or the
+        closest approach; ``None`` otherwise.
+    compliant
+        Every applicable (not ``None``) check is ``True``.
+    """
+
+    encounter: Encounter
+    first_time: float
+    own_alteration: float
+    starboard_when_give_way: bool | None
+    no_port_for_starboard_bow: bool | None
+    stood_on: bool | None
+    compliant: bool
+
+
+def _series(name: str, value, length: int) -> np.ndarray:
+    """``value`` as a finite 1-D float array of ``length`` (scalars are broadcast)."""
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        array = np.full(length, float(array))
+    if array.shape != (length,):
+        raise ValueError(f"{name}: shape {array.shape} does not match time's ({length},)")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name}: contains non-finite values")
+    return array
+
+
+def _cumulative_alteration(course: np.ndarray) -> np.ndarray:
+    """Course change from ``course[0]`` at every sample (rad, + starboard), unwrapped sample by
+    sample with :func:`navgame.models.metrics.angle_difference` (a turn through north stays a
+    small turn; a round turn accumulates)."""
+    steps = angle_difference(course[1:], course[:-1])
+    return np.concatenate(([0.0], np.cumsum(steps)))
+
+
+def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north, other_east,
+                   other_course, other_speed, safe_distance: float, *,
+                   assessment_range: float = DEFAULT_ASSESSMENT_RANGE,
+                   stand_on_release_range: float = DEFAULT_STAND_ON_RELEASE_RANGE,
+                   significant: float = math.radians(5.0)) -> ColregAssessment:
+    """Assess whether the own ship of a recorded run behaved as COLREG require against one target.
+
+    Definitions (all from the recorded samples; the own ship's view):
+
+    1. *Risk of collision* (Rule 7) at a sample: range ``<= assessment_range``, ``DCPA <
+       safe_distance`` and ``TCPA > 0`` on the recorded courses and speeds
+       (:func:`navgame.models.kinematics.cpa`). ``first_time`` is the first such sample, and the
+       encounter is :func:`classify_encounter` there. Without one: ``NONE``, ``nan``, ``nan``,
+       every check ``None``, compliant.
+    2. *Window*: ``first_time`` up to the sample of the smallest range at or after it (the
+       closest approach). The *alteration* at a sample is the own course change from the course
+       at ``first_time`` (unwrapped, + starboard); ``own_alteration`` is the one of largest
+       magnitude in the window. An alteration is *significant* when ``|alteration| >=
+       significant`` (5 deg: Rule 8(b), large enough to be readily apparent).
+    3. ``starboard_when_give_way`` (Rules 14(a), 15, 16), when the encounter is ``HEAD_ON`` or
+       ``CROSSING_GIVE_WAY``: ``True`` if the first significant alteration in the window is to
+       starboard; ``False`` if it is to port. Without a significant alteration: ``True`` if the
+       closest approach is still ``>= safe_distance`` (no action turned out to be needed, e.g.
+       the target manoeuvred), ``False`` if not (the give-way vessel took no action, Rule 16).
+       ``None`` for the other encounters (Rule 13 leaves the overtaking side free).
+    4. ``no_port_for_starboard_bow`` (Rule 17(c), Rule 19(d)(i)), when the target is on the
+       starboard bow at ``first_time`` (relative bearing in [0, 112.5 deg]) and the own ship is
+       not overtaking it (Rule 13 and the exception of Rule 19(d)(i)): ``True`` unless some
+       alteration in the window is ``<= -significant`` (to port); ``None`` otherwise.
+    5. ``stood_on`` (Rule 17(a)(i)), when the encounter is ``CROSSING_STAND_ON`` or
+       ``OVERTAKEN``: ``True`` if ``|alteration| < significant`` at every window sample before
+       the range first falls to ``stand_on_release_range`` or below (from there Rule 17(a)(ii)
+       and (b) allow, and require, action); ``None`` otherwise.
+    6. ``compliant``: every check that is not ``None`` is ``True``.
+
+    Parameters
+    ----------
+    time
+        s, 1-D, strictly increasing.
+    own_north, own_east, own_course, own_speed, other_north, other_east, other_course, other_speed
+        m, m, rad, m/s: 1-D arrays of the same length as ``time`` (a scalar is taken as constant).
+    safe_distance
+        ``D_s`` (m), > 0.
+    assessment_range
+        m, > 0: risk of collision counts only within this range (default 8 nm = 14816 m).
+    stand_on_release_range
+        m, >= 0: a stand-on vessel may act once the range is down to this (default 2 nm =
+        3704 m).
+    significant
+        rad, > 0: the smallest course change that counts as an alteration (default 5 deg).
+
+    Returns
+    -------
+    ColregAssessment
+
+    Examples
+    --------
+    >>> import numpy as np, math
+    >>> t = np.arange(0.0, 1801.0, 10.0)
+    >>> # own ship north at 5 m/s turns 30 deg to starboard at t = 300 s; a target crossing
+    >>> # from starboard (heading west) on a collision course
+    >>> own_course = np.where(t < 300.0, 0.0, math.radians(30.0))
+    >>> own_n = np.concatenate(([0.0], np.cumsum(5.0 * np.cos(own_course[:-1]) * 10.0)))
+    >>> own_e = np.concatenate(([0.0], np.cumsum(5.0 * np.sin(own_course[:-1]) * 10.0)))
+    >>> a = assess_colregs(t, own_n, own_e, own_course, 5.0, 6000.0, 6000.0 - 5.0 * t,
+    ...                    1.5 * math.pi, 5.0, 1852.0)
+    >>> a.encounter.name, a.first_time, round(math.degrees(a.own_alteration))
+    ('CROSSING_GIVE_WAY', 0.0, 30)
+    >>> a.starboard_when_give_way, a.no_port_for_starboard_bow, a.stood_on, a.compliant
+    (True, True, None, True)
+    """
+    time = np.asarray(time, dtype=float)
+    if time.ndim != 1 or time.size == 0:
+        raise ValueError(f"time: must be a non-empty 1-D array, got shape {time.shape}")
+    time = _series("time", time, time.size)
+    if np.any(np.diff(time) <= 0.0):
+        raise ValueError("time: must be strictly increasing")
+    n = time.size
+    own_north, own_east, own_course, own_speed = (
+        _series(name, value, n) for name, value in (
+            ("own_north", own_north), ("own_east", own_east), ("own_course", own_course),
+            ("own_speed", own_speed)))
+    other_north, other_east, other_course, other_speed = (
+        _series(name, value, n) for name, value in (
+            ("other_north", other_north), ("other_east", other_east),
+            ("other_course", other_course), ("other_speed", other_speed)))
+    if not (math.isfinite(safe_distance) and safe_distance > 0.0):
+        raise ValueError(f"safe_distance = {safe_distance!r} must be finite and > 0")
+    if not (math.isfinite(assessment_range) and assessment_range > 0.0):
+        raise ValueError(f"assessment_range = {assessment_range!r} must be finite and > 0")
+    if not (math.isfinite(stand_on_release_range) and stand_on_release_range >= 0.0):
+        raise ValueError(f"stand_on_release_range = {stand_on_release_range!r} must be finite "
+                         "and >= 0")
+    if not (math.isfinite(significant) and significant > 0.0):
+        raise ValueError(f"significant = {significant!r} must be finite and > 0")
+
+    range_ = np.hypot(other_north - own_north, other_east - own_east)
+    dcpa, tcpa = cpa(own_north, own_east, own_speed, own_course,
+                     other_north, other_east, other_speed, other_course)
+    risk = (range_ <= assessment_range) & (dcpa < safe_distance) & (tcpa > 0.0)
+    if not risk.any():
+        return ColregAssessment(Encounter.NONE, math.nan, math.nan, None, None, None, True)
+
+    first = int(np.argmax(risk))
+    closest = first + int(np.argmin(range_[first:]))
+    encounter = classify_encounter(own_north[first], own_east[first], own_course[first],
+                                   own_speed[first], other_north[first], other_east[first],
+                                   other_course[first], other_speed[first])
+    alteration = _cumulative_alteration(own_course[first:closest + 1])
+    own_alteration = float(alteration[int(np.argmax(np.abs(alteration)))])
+    significant_at = np.flatnonzero(np.abs(alteration) >= significant)
+
+    starboard_when_give_way = None
+    if encounter in (Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY):
+        if significant_at.size:
+            starboard_when_give_way = bool(alteration[significant_at[0]] > 0.0)
+        else:
+            starboard_when_give_way = bool(range_[closest] >= safe_distance)
+
+    no_port_for_starboard_bow = None
+    beta, _ = _relative_bearings(own_north[first], own_east[first], own_course[first],
+                                 other_north[first], other_east[first], other_course[first])
+    if 0.0 <= float(beta) <= ABAFT_THE_BEAM_LIMIT and encounter is not Encounter.OVERTAKING:
+        no_port_for_starboard_bow = bool(alteration.min() > -significant)
+
+    stood_on = None
+    if encounter in (Encounter.CROSSING_STAND_ON, Encounter.OVERTAKEN):
+        released = np.flatnonzero(range_[first:closest + 1] <= stand_on_release_range)
+        bound = int(released[0]) if released.size else alteration.size
+        stood_on = bool(np.all(np.abs(alteration[:max(bound, 1)]) < significant))
+
+    checks = (starboard_when_give_way, no_port_for_starboard_bow, stood_on)
+    return ColregAssessment(encounter, float(time[first]), own_alteration, starboard_when_give_way,
+                            no_port_for_starboard_bow, stood_on,
+                            all(check for check in checks if check is not None))
+
+
+def path_length(north, east) -> float:
+    """Length (m) of a sampled track: the sum of its straight segment lengths.
+
+    >>> path_length([0.0, 3.0, 3.0], [0.0, 4.0, 10.0])
+    11.0
+    """
+    north = np.asarray(north, dtype=float)
+    east = np.asarray(east, dtype=float)
+    if north.shape != east.shape or north.ndim != 1:
+        raise ValueError(f"north and east must be 1-D of one shape, got {north.shape}, {east.shape}")
+    return float(np.sum(np.hypot(np.diff(north), np.diff(east))))
+
+
+def time_lost(time, own_north, own_east, course0: float, speed0: float,
+              reference_distance: float | None = None) -> float:
+    """Time (s) the own ship lost against sailing its initial course line at its initial speed.
+
+    ``time_lost = (reference_distance - made_good) / speed0`` with
+
+    * ``made_good = (n[-1] - n[0]) cos(course0) + (e[-1] - e[0]) sin(course0)``, the distance the
+      own ship made good along ``course0`` over the run (a detour and a reduced speed both lower
+      it; cross-track distance does not count);
+    * ``reference_distance`` the distance the reference ship, sailing ``course0`` at ``speed0``
+      from the same start, would have made good; by default ``speed0 * (time[-1] - time[0])``.
+      Pass it to compare against another reference (e.g. the distance made good by a
+      course-keeping run of the same scenario).
+
+    The result is the extra time the own ship would need, at ``speed0``, to catch up with the
+    reference ship along the course line: 0 for a ship that kept course and speed, positive when
+    it lost ground (negative if it gained, e.g. by speeding up).
+
+    Parameters
+    ----------
+    time
+        s, 1-D (at least the first and last sample are used).
+    own_north, own_east
+        m, the own ship's track, same length as ``time``.
+    course0, speed0
+        rad, m/s (> 0): the initial course and speed.
+    reference_distance
+        m, or None for ``speed0 * (time[-1] - time[0])``.
+
+    Examples
+    --------
+    >>> # 1000 s at 5 m/s, sailing 60 deg off the course line: made good 2500 m of 5000 m
+    >>> import math, numpy as np
+    >>> t = np.array([0.0, 1000.0])
+    >>> round(time_lost(t, [0.0, 5000 * math.cos(math.radians(60))],
+    ...                 [0.0, 5000 * math.sin(math.radians(60))], 0.0, 5.0), 6)
+    500.0
+    """
+    time = np.asarray(time, dtype=float)
+    own_north = np.asarray(own_north, dtype=float)
+    own_east = np.asarray(own_east, dtype=float)
+    if time.ndim != 1 or time.size == 0 or own_north.shape != time.shape \
+            or own_east.shape != time.shape:
+        raise ValueError("time, own_north and own_east must be non-empty 1-D arrays of one length")
+    if not (math.isfinite(speed0) and speed0 > 0.0):
+        raise ValueError(f"speed0 = {speed0!r} must be finite and > 0")
+    if reference_distance is None:
+        reference_distance = speed0 * float(time[-1] - time[0])
+    made_good = ((own_north[-1] - own_north[0]) * math.cos(course0)
+                 + (own_east[-1] - own_east[0]) * math.sin(course0))
+    return float((reference_distance - made_good) / speed0)
