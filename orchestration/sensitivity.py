@@ -224,12 +224,12 @@ def scenario_for_run(base: Scenario, strategy_set: str, component: str | None,
 RUN_CODE = ("master.py", "system.py", "engines.py", "components.py", "run.py", "scenario.py")
 
 
-def code_fingerprint() -> str:
+def code_fingerprint(modules: tuple[str, ...] = RUN_CODE) -> str:
     """Hash of the code behind a run: models/ and fmus/ (as the FMU cache hashes them, with the
-    pythonfmu version) and the orchestration modules of :data:`RUN_CODE`."""
+    pythonfmu version) and the orchestration ``modules`` (default :data:`RUN_CODE`)."""
     from .fmu_cache import source_fingerprint
     digest = hashlib.sha256(source_fingerprint(0).encode())
-    for name in RUN_CODE:
+    for name in modules:
         path = Path(__file__).with_name(name)
         digest.update(name.encode() + (path.read_bytes() if path.exists() else b""))
     return digest.hexdigest()[:16]
@@ -370,8 +370,8 @@ def write_run_file(runs_dir: Path, record: dict) -> Path:
     return path
 
 
-def existing_runs(runs_dir: Path, sweep_fingerprint: str) -> dict[str, dict]:
-    """Run files that can be reused: readable, of this format and fingerprint, named by id."""
+def existing_runs(runs_dir: Path, sweep_fingerprint: str, run_format: str = RUN_FORMAT) -> dict[str, dict]:
+    """Run files that can be reused: readable, of ``run_format`` and fingerprint, named by id."""
     found = {}
     if not runs_dir.is_dir():
         return found
@@ -380,7 +380,7 @@ def existing_runs(runs_dir: Path, sweep_fingerprint: str) -> dict[str, dict]:
             record = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError):
             continue
-        if (isinstance(record, dict) and record.get("format") == RUN_FORMAT
+        if (isinstance(record, dict) and record.get("format") == run_format
                 and record.get("fingerprint") == sweep_fingerprint
                 and record.get("run_id") == path.stem):
             found[path.stem] = record

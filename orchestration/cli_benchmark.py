@@ -1,0 +1,82 @@
+"""``navgame benchmark --out DIR``: the encounter benchmark, G against NG per target behaviour.
+
+Runs :mod:`navgame.orchestration.benchmark` as a Dask sweep (a local cluster, or ``--scheduler``).
+``--set reduced`` is the small deterministic subset that CI runs. Exit status 0 when every run
+completed, 3 when some failed or stopped early, 2 on invalid input.
+"""
+from __future__ import annotations
+
+import sys
+
+from .cli import _positive_int
+from .errors import EXIT_OK, EXIT_SIMULATION_FAILURE, InvalidInputError
+
+SETS = ("full", "standard", "trafficgen", "reduced")
+
+
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(part.strip() for part in text.split(",") if part.strip())
+
+
+def register(subparsers) -> None:
+    """Add the ``benchmark`` subcommand."""
+    from navgame.models.behaviour import BEHAVIOURS
+    p = subparsers.add_parser("benchmark", help="encounter benchmark: G and NG under keep-course, "
+                              "COLREG, adversarial and random targets, with COLREG metrics (Dask)")
+    p.add_argument("--out", default="results/benchmark", help="output directory; an interrupted "
+                   "benchmark restarted on it runs only what is missing")
+    p.add_argument("--set", dest="situation_set", choices=SETS, default="full",
+                   help="situations: full (standard + trafficgen), standard, trafficgen, or the "
+                        "reduced CI subset (default full)")
+    p.add_argument("--families", type=_names, default=None,
+                   help="comma-separated situation families to keep (default all)")
+    p.add_argument("--behaviours", type=_names, default=BEHAVIOURS,
+                   help=f"comma-separated subset of {','.join(BEHAVIOURS)}")
+    p.add_argument("--algorithms", type=_names, default=("G", "NG"), help="G,NG (default both)")
+    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler "
+                   "(tcp://host:8786); default: a local cluster")
+    p.add_argument("--workers", type=_positive_int, default=2,
+                   help="worker processes of the local cluster (1 thread each; default 2)")
+    p.add_argument("--engine", choices=["inprocess", "fmu"], default="inprocess",
+                   help="co-simulation engine of the runs (same results; default inprocess)")
+    p.add_argument("--seed", type=int, default=1, help="base seed of the random behaviour (default 1)")
+    p.add_argument("--retries", type=int, default=2, help="retries of a task that raised")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(handler=cmd_benchmark)
+
+
+def selected_situations(situation_set: str, families):
+    """The situations of ``--set`` and ``--families``."""
+    from . import encounters
+    chosen = {"full": encounters.all_situations, "standard": encounters.standard_situations,
+              "trafficgen": encounters.trafficgen_situations,
+              "reduced": encounters.reduced_set}[situation_set]()
+    if families:
+        known = sorted({s.family for s in chosen})
+        unknown = [f for f in families if f not in known]
+        if unknown:
+            raise InvalidInputError(f"--families {','.join(unknown)}: not a family of the "
+                                    f"{situation_set} set ({', '.join(known)})")
+        chosen = [s for s in chosen if s.family in families]
+    return chosen
+
+
+def cmd_benchmark(args) -> int:
+    from .benchmark import BenchmarkConfig, run_benchmark
+    if not 0 <= args.seed < 2 ** 63:
+        raise InvalidInputError(f"--seed {args.seed}: must be in [0, 2^63)")
+    config = BenchmarkConfig(algorithms=tuple(a.upper() for a in args.algorithms),
+                             behaviours=tuple(args.behaviours), engine=args.engine,
+                             seed=args.seed, retries=args.retries)
+    situations = selected_situations(args.situation_set, args.families)
+    result = run_benchmark(situations, args.out, config, scheduler=args.scheduler,
+                           workers=args.workers, label=args.situation_set,
+                           progress=not args.no_progress and sys.stderr.isatty())
+    print(f"{result.runs_total} runs ({result.runs_reused} reused, {result.runs_executed} run now) "
+          f"in {result.wall_time_s:.1f} s; results in {args.out}: BENCHMARK.md, table.csv, "
+          f"runs.csv, figures, runs/")
+    if result.failures:
+        print("navgame: failed runs: " + ", ".join(f"{k} ({v})" for k, v in sorted(result.failures.items())),
+              file=sys.stderr)
+        return EXIT_SIMULATION_FAILURE
+    return EXIT_OK

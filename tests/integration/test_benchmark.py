@@ -1,0 +1,114 @@
+"""The encounter benchmark through the real CLI on its reduced (CI) set: a local Dask cluster on
+loopback, every run written once, a restart that reuses every run file, the report's tables and
+figures, and bad options refused with exit status 2."""
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from navgame.models.behaviour import BEHAVIOURS
+from navgame.orchestration.encounters import reduced_set
+
+NAVGAME = [sys.executable, "-m", "navgame.orchestration.cli"]
+
+
+def _navgame(*args, timeout=900):
+    return subprocess.run(NAVGAME + list(args), capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def benchmark_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "reduced"
+    result = _navgame("benchmark", "--set", "reduced", "--out", str(out), "--workers", "2", "--no-progress")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return out, result
+
+
+def test_every_run_of_the_reduced_set_is_written_once(benchmark_dir):
+    out, result = benchmark_dir
+    situations = reduced_set()
+    expected = {f"{s.name}__{a}__{b}" for s in situations for a in ("G", "NG") for b in BEHAVIOURS}
+    assert {p.stem for p in (out / "runs").glob("*.json")} == expected
+    rows = list(csv.DictReader((out / "runs.csv").open()))
+    assert {r["run_id"] for r in rows} == expected and len(rows) == len(expected)
+    assert all(r["complete"] == "True" for r in rows)
+    assert f"{len(expected)} runs (0 reused, {len(expected)} run now)" in result.stdout
+    assert {s.family for s in situations} >= {"head-on", "crossing-give-way", "crossing-stand-on",
+                                              "overtaking", "overtaken", "multi-ship", "trafficgen"}
+
+
+def test_run_records_hold_the_metrics_and_the_behaviours_acted(benchmark_dir):
+    out, _ = benchmark_dir
+    records = [json.loads(p.read_text()) for p in sorted((out / "runs").glob("*.json"))]
+    for r in records:
+        assert r["min_distance_nm"] > 0.0 and r["path_length_nm"] > 0.0
+        assert r["collision"] == (r["min_distance_nm"] < 0.1)
+        assert r["ds_violations"] == sum(d < r["safe_distance_nm"] for d in r["min_distance_by_target_nm"])
+        assert set(r["colregs"]) >= {"starboard_when_give_way", "no_port_for_starboard_bow", "stood_on"}
+    # a head-on give-way own ship under keep-course targets: assessed, and it turned to starboard
+    head_on = next(r for r in records if r["family"] == "head-on" and r["behaviour"] == "keep-course"
+                   and r["algorithm"] == "NG")
+    assert head_on["colregs"]["assessed"] >= 1
+    assert head_on["colregs"]["starboard_when_give_way"] == {"applicable": 1, "passed": 1}
+    # the adversarial targets really changed the outcome against keep-course targets
+    def mins(behaviour):
+        return [r["min_distance_nm"] for r in sorted(records, key=lambda r: r["run_id"])
+                if r["behaviour"] == behaviour]
+    assert mins("adversarial") != mins("keep-course")
+    assert sum(mins("adversarial")) < sum(mins("keep-course"))
+
+
+def test_the_report_has_the_table_findings_and_figures(benchmark_dir):
+    out, _ = benchmark_dir
+    text = (out / "BENCHMARK.md").read_text()
+    for behaviour in BEHAVIOURS:
+        assert f"| {behaviour} | G |" in text and f"| {behaviour} | NG |" in text
+        assert f"**{behaviour}**:" in text
+    assert "## D_s violation rate per situation family" in text
+    for name in ("figure_safety.png", "figure_min_distance.png", "figure_cost.png"):
+        assert (out / name).stat().st_size > 10_000 and f"]({name})" in text
+    table = list(csv.DictReader((out / "table.csv").open()))
+    assert len(table) == 2 * len(BEHAVIOURS)
+    assert json.loads((out / "benchmark.json").read_text())["runs"] == 2 * len(BEHAVIOURS) * len(reduced_set())
+
+
+def test_a_restart_reuses_every_run(benchmark_dir):
+    out, _ = benchmark_dir
+    before = {p.name: p.read_bytes() for p in (out / "runs").glob("*.json")}
+    result = _navgame("benchmark", "--set", "reduced", "--out", str(out), "--no-progress")
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert f"({len(before)} reused, 0 run now)" in result.stdout
+    assert {p.name: p.read_bytes() for p in (out / "runs").glob("*.json")} == before
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--behaviours", "chase"], "--behaviours chase"),
+    (["--algorithms", "G,XX"], "--algorithms"),
+    (["--families", "submarine"], "--families submarine"),
+    (["--workers", "0"], "--workers"),
+    (["--set", "everything"], "--set"),
+])
+def test_bad_options_are_refused_with_exit_2(tmp_path, args, needle):
+    out = tmp_path / "out"
+    result = _navgame("benchmark", "--out", str(out), *args, timeout=120)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    assert needle in result.stderr and "Traceback" not in result.stderr
+    assert not out.exists()
+
+
+def test_an_out_that_is_a_file_or_holds_other_things_is_refused(tmp_path):
+    afile = tmp_path / "file"
+    afile.write_text("keep me")
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "mine.txt").write_text("keep me too")
+    for out in (afile, other):
+        result = _navgame("benchmark", "--set", "reduced", "--out", str(out), timeout=120)
+        assert result.returncode == 2 and str(out) in result.stderr, result.stderr
+    assert afile.read_text() == "keep me" and (other / "mine.txt").read_text() == "keep me too"
+    assert sorted(p.name for p in other.iterdir()) == ["mine.txt"]
