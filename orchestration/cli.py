@@ -33,7 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(Lisowski 2023)."))
     sub = parser.add_subparsers(dest="command", required=True)
 
-    build = sub.add_parser("build-fmus", help="build ShipDynamics, ArpaTracker and GameController FMUs")
+    build = sub.add_parser("build-fmus", help="build the ShipDynamics, ArpaTracker, GameController and TargetBehaviour FMUs")
     build.add_argument("--out", default="fmus-build", help="output directory (default: fmus-build)")
     build.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS,
                        help=f"slot capacity of the tracker and controller (default {DEFAULT_MAX_TARGETS})")
@@ -52,6 +52,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--max-targets", type=_positive_int, default=DEFAULT_MAX_TARGETS)
     run.add_argument("--fmu-dir", default=None, help="use prebuilt FMUs from this directory")
     run.add_argument("--no-progress", action="store_true")
+    run.add_argument("--set", action="append", default=[], dest="set_values",
+                     metavar="COMPONENT.VARIABLE=VALUE",
+                     help="override a parameter of a component (own, a target's name, tracker, "
+                          "controller) in SI units, e.g. own.fault_step_error_time=30 (repeatable)")
     run.add_argument("--output-schema", default=None, metavar="FILE.json",
                      help="also write the run as DNV maritime-schema OutputSchema JSON")
     run.add_argument("--traffic-situation", default=None, metavar="FILE.json",
@@ -99,7 +103,8 @@ def cmd_run(args) -> int:
     name = Path(args.scenario).stem
     out = args.out or str(Path("results") / name)
     options = RunOptions(engine=args.engine, capacity=args.max_targets, fmu_dir=args.fmu_dir,
-                         progress=not args.no_progress and sys.stderr.isatty())
+                         progress=not args.no_progress and sys.stderr.isatty(),
+                         set_values=tuple(args.set_values))
     schema_request = None
     if args.output_schema or args.traffic_situation:
         if not args.output_schema:
@@ -114,6 +119,9 @@ def cmd_run(args) -> int:
     print(f"results in {out}: final deviation {nm(summary['final_deviation_nm'])}, "
           f"min distance {nm(summary['min_distance_nm'])}, D_s violations "
           f"{summary['ds_violations']}, wall time {summary['wall_time_s']:.2f} s")
+    if "figure_error" in recording.extra:
+        print(f"navgame: warning: trajectory.png not drawn ({recording.extra['figure_error']})",
+              file=sys.stderr)
     if recording.interrupted_by:
         print(f"navgame: {recording.error}; partial results written (complete: false)", file=sys.stderr)
         return SIGNAL_EXIT.get(recording.interrupted_by, EXIT_SIMULATION_FAILURE)
@@ -145,7 +153,8 @@ COMMANDS = {"build-fmus": cmd_build_fmus, "run": cmd_run, "experiment": cmd_expe
 #: Modules that add further subcommands: each has ``register(subparsers)``, which adds its
 #: parser(s) with ``set_defaults(handler=function(args) -> exit status)``.
 COMMAND_MODULES: tuple[str, ...] = ("navgame.orchestration.cli_sensitivity",
-                                     "navgame.orchestration.cli_interop")
+                                     "navgame.orchestration.cli_interop",
+                                     "navgame.orchestration.cli_benchmark")
 
 
 def main(argv=None) -> int:
@@ -164,5 +173,26 @@ def main(argv=None) -> int:
         return 130
 
 
+def run_cli() -> None:
+    """Console-script entry point: :func:`main`, then leave without interpreter finalisation.
+
+    pythonfmu 0.7 FMUs embed into the host's interpreter, and its finalisation after they were
+    unloaded can abort the process (``free(): corrupted unsorted chunks``, status -6; seen here
+    once in about 140 CLI runs with the fmu engine; pythonfmu issues #228/#229). Every result is
+    written and closed before :func:`main` returns, so the exit status is made final here with
+    ``os._exit`` after flushing the standard streams and the logging handlers.
+    """
+    import logging
+    import os
+    code = main()
+    logging.shutdown()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code if isinstance(code, int) else 1)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run_cli()

@@ -1,6 +1,8 @@
 """Run one scenario end to end: system, engine, master, result files, figure."""
 from __future__ import annotations
 
+import dataclasses
+import math
 import signal
 import time
 from contextlib import contextmanager
@@ -9,13 +11,14 @@ from pathlib import Path
 
 from navgame.fmus.builder import DEFAULT_MAX_TARGETS
 
-from .engines import FMU_ENGINES, run_system
+from .components import BOOLEAN, INTEGER, interface_from_slave
+from .engines import FMU_ENGINES, inprocess_slave_class, run_system
 from .errors import InvalidInputError
 from .fmu_cache import ensure_fmus
 from .master import Recording
 from .results import prepare_output_dir, summarise, write_results
 from .scenario import Control, Scenario
-from .system import system_from_scenario
+from .system import SystemDescription, system_from_scenario
 
 
 @dataclass(frozen=True)
@@ -25,6 +28,8 @@ class RunOptions:
     fmu_dir: str | None = None
     progress: bool = True
     figure: bool = True
+    #: ``COMPONENT.VARIABLE=VALUE`` texts of ``navgame run --set`` (see :func:`set_start_values`)
+    set_values: tuple[str, ...] = ()
 
 
 def apply_overrides(scenario: Scenario, *, algorithm=None, strategy_set=None, selection=None,
@@ -49,6 +54,77 @@ def apply_overrides(scenario: Scenario, *, algorithm=None, strategy_set=None, se
                       target_max_deg=None, target_step_deg=None)
     data = {**control.model_dump(), **update}
     return scenario.model_copy(update={"control": Control.model_validate(data)})
+
+
+_INT32 = (-2 ** 31, 2 ** 31 - 1)
+_BOOLEANS = {"true": True, "false": False, "1": True, "0": False}
+
+
+def _parse_start_value(option: str, column: str, kind: str, text: str):
+    """The value of ``--set`` in the variable's FMI type (Real finite, Integer int32)."""
+    if kind == BOOLEAN:
+        if text.strip().lower() not in _BOOLEANS:
+            raise InvalidInputError(f"{option}: value {text!r} is not a Boolean ({column} is a "
+                                    f"Boolean parameter: true, false, 1 or 0)")
+        return _BOOLEANS[text.strip().lower()]
+    try:
+        value = float(text)
+    except ValueError:
+        raise InvalidInputError(f"{option}: value {text!r} is not a number ({column} is "
+                                f"{'an' if kind == INTEGER else 'a'} {kind} parameter)") from None
+    if not math.isfinite(value):
+        raise InvalidInputError(f"{option}: value {text!r} is not finite")
+    if kind != INTEGER:
+        return value
+    if not value.is_integer() or not _INT32[0] <= value <= _INT32[1]:
+        raise InvalidInputError(f"{option}: value {text!r} is not a whole number in the 32-bit "
+                                f"range ({column} is an Integer parameter)")
+    return int(value)
+
+
+def set_start_values(system: SystemDescription, assignments, capacity: int) -> SystemDescription:
+    """``system`` with parameters overridden by ``COMPONENT.VARIABLE=VALUE`` texts (``--set``).
+
+    The variable must be a parameter of the component's model; the check uses the variables
+    the slave class declares, which are the variables of its FMU's model description, so the
+    fmu, inprocess and libcosim engines accept and refuse the same assignments before anything
+    is built, run or written. VALUE is in the variable's SI unit. A later assignment of the
+    same variable wins.
+    """
+    if not assignments:
+        return system
+    specs = {spec.name: spec for spec in system.components}
+    interfaces = {}
+    updates: dict[str, dict] = {}
+    for text in assignments:
+        option = f"--set {text!r}"
+        target, sep, value_text = text.partition("=")
+        target = target.strip()
+        if not sep or "." not in target:
+            raise InvalidInputError(f"{option}: expected COMPONENT.VARIABLE=VALUE")
+        # component names may themselves hold dots (target names): the longest one that fits
+        matches = [name for name in specs if target.startswith(name + ".")]
+        if not matches:
+            raise InvalidInputError(f"{option}: unknown component '{target.partition('.')[0]}' "
+                                    f"(components: {', '.join(specs)})")
+        name = max(matches, key=len)
+        variable = target[len(name) + 1:]
+        spec = specs[name]
+        if spec.model not in interfaces:
+            slave = inprocess_slave_class(spec.model, capacity)(instance_name=f"{spec.model}-check")
+            interfaces[spec.model] = interface_from_slave(slave)
+        info = interfaces[spec.model].variables.get(variable)
+        if info is None:
+            raise InvalidInputError(f"{option}: component '{name}' ({spec.model}) has no "
+                                    f"variable '{variable}'")
+        if info.causality != "parameter":
+            raise InvalidInputError(f"{option}: '{name}.{variable}' is not a parameter (causality "
+                                    f"{info.causality}); only parameters can be set")
+        value = _parse_start_value(option, f"{name}.{variable}", info.type, value_text.strip())
+        updates.setdefault(name, {})[variable] = value
+    components = tuple(dataclasses.replace(spec, start_values={**spec.start_values, **updates[spec.name]})
+                       if spec.name in updates else spec for spec in system.components)
+    return dataclasses.replace(system, components=components)
 
 
 class _StopFlag:
@@ -99,7 +175,8 @@ def simulate(scenario: Scenario, options: RunOptions, label: str = "run", should
     if len(scenario.targets) > options.capacity:
         raise InvalidInputError(f"{len(scenario.targets)} targets exceed the FMU capacity of "
                                 f"{options.capacity} (use --max-targets)")
-    system = system_from_scenario(scenario, capacity=options.capacity)
+    system = set_start_values(system_from_scenario(scenario, capacity=options.capacity),
+                              options.set_values, options.capacity)
     fmu_paths = ensure_fmus(options.capacity, options.fmu_dir) if options.engine in FMU_ENGINES else None
     progress, close = _progress_bar(system.n_steps, options.progress, label)
     start = time.perf_counter()
@@ -121,7 +198,12 @@ def run_scenario(scenario: Scenario, scenario_name: str, out: str | Path, option
     write_results(out, recording, summary)
     if options.figure and recording.rows > 1:
         from .plots import trajectory_figure  # matplotlib only when a figure is drawn
-        trajectory_figure(out / "trajectory.png", recording, scenario.target_names(), scenario.title,
-                          summary["safe_distance_nm"],
-                          scenario.control.algorithm if scenario.control else None)
+        try:
+            trajectory_figure(out / "trajectory.png", recording, scenario.target_names(), scenario.title,
+                              summary["safe_distance_nm"],
+                              scenario.control.algorithm if scenario.control else None)
+        except Exception as exc:  # e.g. positions so far apart (--set) that matplotlib gives up
+            # the results are written and whole; a figure that cannot be drawn is not a failure
+            (out / ".trajectory.tmp.png").unlink(missing_ok=True)
+            recording.extra["figure_error"] = f"{type(exc).__name__}: {exc}"
     return summary, recording

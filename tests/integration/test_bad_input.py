@@ -154,3 +154,47 @@ def test_broken_fmu_in_fmu_dir(tmp_path, fmu_dir, damage):
     proc = navgame("run", _demo_file(tmp_path), "--fmu-dir", fmus, "--out", out)
     _assert_refused(proc, [str(victim), "not a usable FMU"])
     assert not out.exists()
+
+
+# ``navgame run --set COMPONENT.VARIABLE=VALUE``: name: (assignment, words the message must contain)
+SET_CASES = {
+    "set_no_equals": ("own.speed", ["--set 'own.speed'", "COMPONENT.VARIABLE=VALUE"]),
+    "set_no_component": ("speed=3", ["--set 'speed=3'", "COMPONENT.VARIABLE=VALUE"]),
+    "set_unknown_component": ("ghost.speed=3", ["--set 'ghost.speed=3'", "unknown component 'ghost'",
+                                                "own, crossing, tracker"]),
+    "set_unknown_variable": ("own.sped=3", ["--set 'own.sped=3'", "'own' (ShipDynamics)",
+                                            "no variable 'sped'"]),
+    "set_unknown_slot": ("tracker.target[99].present=1", ["no variable 'target[99].present'"]),
+    "set_output": ("own.north=5", ["--set 'own.north=5'", "not a parameter", "output"]),
+    "set_input": ("own.course_order=1", ["'own.course_order'", "not a parameter", "input"]),
+    "set_not_a_number": ("own.speed=fast", ["--set 'own.speed=fast'", "value 'fast'", "not a number"]),
+    "set_empty_value": ("own.speed=", ["--set 'own.speed='", "value ''", "not a number"]),
+    "set_nan": ("own.speed=nan", ["--set 'own.speed=nan'", "not finite"]),
+    "set_inf": ("crossing.initial_north=-inf", ["--set 'crossing.initial_north=-inf'", "not finite"]),
+    "set_integer_fraction": ("tracker.seed=1.5", ["--set 'tracker.seed=1.5'", "whole number", "Integer"]),
+    "set_integer_overflow": ("tracker.seed=1e12", ["--set 'tracker.seed=1e12'", "32-bit"]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(SET_CASES))
+def test_bad_set_is_refused_cleanly(tmp_path, fmu_dir, case):
+    assignment, words = SET_CASES[case]
+    out = tmp_path / "out"
+    proc = navgame("run", _demo_file(tmp_path), "--fmu-dir", fmu_dir, "--out", out, "--set", assignment)
+    _assert_refused(proc, words)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("assignment", ["own.sped=3", "own.north=5", "tracker.seed=x"])
+def test_bad_set_is_refused_alike_by_every_engine(tmp_path, fmu_dir, assignment):
+    """The check reads the variables the slave classes declare (those of the FMUs' model
+    descriptions), before any engine starts: the same message whatever the engine."""
+    messages = set()
+    for engine in ("fmu", "inprocess", "libcosim"):
+        out = tmp_path / engine
+        proc = navgame("run", _demo_file(tmp_path), "--engine", engine, "--fmu-dir", fmu_dir,
+                       "--out", out, "--set", "own.speed=5", "--set", assignment)
+        _assert_refused(proc, [f"--set '{assignment}'"])
+        assert not out.exists()
+        messages.add(proc.stderr)
+    assert len(messages) == 1, messages

@@ -66,3 +66,21 @@ def test_invalid_scenario_exits_2_naming_file_and_key_and_writes_nothing(tmp_pat
     assert str(bad) in proc.stderr and expected in proc.stderr
     assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
     assert not out.exists()
+
+
+def test_set_overrides_a_parameter_alike_in_both_engines(tmp_path, fmu_dir):
+    """``--set crossing.speed=0`` (SI: m/s) stops the crossing target where it starts; the fmu
+    and inprocess engines apply the override alike (byte-identical time series)."""
+    series = {}
+    for engine in ("fmu", "inprocess"):
+        out = tmp_path / engine
+        proc = navgame("run", DEMO, "--engine", engine, "--fmu-dir", fmu_dir, "--out", out,
+                       "--no-progress", "--set", "crossing.speed=0", "--set", "tracker.seed=1")
+        assert proc.returncode == 0, proc.stderr
+        series[engine] = (out / "timeseries.csv").read_bytes()
+    assert series["fmu"] == series["inprocess"]
+    lines = series["fmu"].decode().splitlines()
+    header = lines[0].split(",")
+    north, east = header.index("crossing.north"), header.index("crossing.east")
+    positions = {(row.split(",")[north], row.split(",")[east]) for row in lines[1:]}
+    assert len(positions) == 1 and len(lines) == 1202
