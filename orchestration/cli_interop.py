@@ -43,8 +43,11 @@ def register(subparsers) -> None:
     export.set_defaults(handler=cmd_export)
 
     imported = subparsers.add_parser(
-        "import", help="convert a DNV maritime-schema TrafficSituation (JSON) into a scenario TOML file")
-    imported.add_argument("traffic_situation", help="TrafficSituation JSON file (e.g. written by trafficgen)")
+        "import", help="convert a DNV TrafficSituation (JSON: maritime-schema 0.0.7, or trafficgen's own "
+                       "output) into a scenario TOML file")
+    imported.add_argument("traffic_situation",
+                          help="TrafficSituation JSON file: maritime-schema 0.0.7's layout, or trafficgen's "
+                               "(schemaVersion 0.2.0, as 'trafficgen gen-situation -o' writes it)")
     imported.add_argument("--out", required=True, help="scenario TOML file to write")
     imported.add_argument("--stop-time-s", type=_positive_float, default=None,
                           help="simulated time (default: latest CPA on the initial courses + 30 min)")

@@ -1,4 +1,4 @@
-"""Generate the benchmark's trafficgen situations reproducibly, as maritime-schema JSON.
+"""Generate the benchmark's trafficgen situations reproducibly, as trafficgen itself writes them.
 
 DNV's trafficgen (``pip install trafficgen``, 0.9.1) builds a traffic situation from a
 *situation input* (the own ship's start position, speed and course, and a list of desired
@@ -28,15 +28,16 @@ a multi-ship situation of two to four random encounters. The own ship starts at
 settings are trafficgen's defaults except ``maxMeetingDistance = 0.25 nm`` (its default 0 puts
 every target exactly on a collision course).
 
-The output format: trafficgen 0.9.1 writes its own ``schemaVersion 0.2.0`` layout (``lat``/``lon``
-positions, integer ship ids, the initial position, speed and course only in the waypoints),
-which maritime-schema 0.0.7's ``TrafficSituation`` (and so ``navgame import``) rejects. Each
-situation is therefore written in maritime-schema 0.0.7's layout, with only what its
-``TrafficSituation`` needs: ``static`` (a UUID from trafficgen's integer id, name, length,
-width, ship type), ``initial`` (position, sog, cog, heading, navigational status) and the
-waypoints' positions, plus a ``generator`` record (trafficgen version, seed, index, the
-requested encounter type of each target). Values are trafficgen's own rounding (1e-8 deg,
-0.01 deg, 0.1 kn).
+The output format: each situation file is trafficgen's own output, byte for byte what its
+``trafficgen gen-situation -o`` writes for the same draw (its writer,
+``write_traffic_situations_to_json_file``, is called on each generated situation: SI units
+converted back with its own rounding -- 1e-8 deg, 0.01 deg, 0.1 kn --, ``schemaVersion 0.2.0``,
+``lat``/``lon`` positions, integer ship ids, the start position, speed and course only in the
+waypoints and ``initial.heading``), renamed ``tg_<kind>_<index>.json``. ``navgame import`` reads
+that layout (:mod:`navgame.orchestration.maritime_schema`), and so does
+:func:`navgame.orchestration.encounters.trafficgen_situations`. What trafficgen's output does not
+record -- the seed, the attempt, the encounter type each target was asked for -- is in
+``catalogue.json`` (``situations``: one entry per file), with the inputs and versions.
 
 Regenerate the stored catalogue::
 
@@ -50,7 +51,8 @@ import hashlib
 import json
 import random
 import sys
-import uuid
+import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 #: What situation k asks trafficgen for: KINDS[(k - 1) % len(KINDS)].
@@ -161,64 +163,49 @@ def _generate_once(situation: dict, seed: int):
     return result[0]
 
 
-def _ship_static(static) -> dict:
-    from maritime_schema.types.caga import GeneralShipType
-    out = {"id": str(uuid.UUID(int=int(static.id))), "name": static.name}
-    dims = static.dimensions
-    if dims is not None and dims.length:
-        out["length"], out["width"] = float(dims.length), float(dims.width)
-    ship_type = str(static.ship_type.value) if static.ship_type is not None else None
-    if ship_type in {t.value for t in GeneralShipType}:
-        out["shipType"] = ship_type
-    return out
+def trafficgen_text(generated) -> str:
+    """The JSON text trafficgen's own writer (``write_traffic_situations_to_json_file``) gives a situation."""
+    from trafficgen.write_traffic_situation_to_file import write_traffic_situations_to_json_file
+    with tempfile.TemporaryDirectory(prefix="navgame-trafficgen-") as folder:
+        # the writer converts to maritime units in place: it gets a copy
+        write_traffic_situations_to_json_file([generated.model_copy(deep=True)], write_folder=Path(folder))
+        written = sorted(Path(folder).glob("*.json"))
+        assert len(written) == 1, written
+        return written[0].read_bytes().decode("utf-8")
 
 
-def _position(position) -> dict:
-    return {"latitude": float(position.lat), "longitude": float(position.lon)}
+@dataclass(frozen=True)
+class GeneratedSituation:
+    """Situation ``index`` of a catalogue: trafficgen's file text and what was asked for."""
+
+    index: int
+    seed: int
+    attempt: int
+    text: str                            # trafficgen's own JSON output
+    target_ids: tuple[int, ...]          # trafficgen's static.id of each target, in order
+    target_families: tuple[str, ...]     # what each target was asked to be (navgame family)
+
+    def record(self) -> dict:
+        """The situation's entry in ``catalogue.json``."""
+        return {"file": file_name(self.index), "index": self.index, "attempt": self.attempt,
+                "requested": kind_of(self.index), "targetShipIds": list(self.target_ids),
+                "targetEncounterTypes": [TRAFFICGEN_TYPE[f] for f in self.target_families],
+                "targetFamilies": list(self.target_families)}
 
 
-def _ship(ship) -> dict:
-    initial = ship.initial
-    return {
-        "static": _ship_static(ship.static),
-        "initial": {"position": _position(initial.position), "sog": float(initial.sog), "cog": float(initial.cog),
-                    "heading": float(initial.heading), "navStatus": "Under way using engine"},
-        "waypoints": [{"position": _position(w.position)} for w in ship.waypoints or []],
-    }
-
-
-def to_maritime_schema(generated, *, index: int, seed: int, families: list[str]) -> dict:
-    """A trafficgen ``TrafficSituation`` (SI units, as generated) in maritime-schema 0.0.7's layout."""
-    from trafficgen.write_traffic_situation_to_file import convert_situation_data_from_si_units_to__maritime
-    situation = convert_situation_data_from_si_units_to__maritime(generated.model_copy(deep=True))
-    own_id = int(situation.own_ship.static.id)
-    targets = situation.target_ships or []
-    # trafficgen numbers target j (from 1) of the input as own id + j and drops the ones it cannot place
-    target_families = [families[int(t.static.id) - own_id - 1] for t in targets]
-    return {
-        "title": situation.title,
-        "description": situation.description,
-        "ownShip": _ship(situation.own_ship),
-        "targetShips": [_ship(t) for t in targets],
-        "generator": {"name": "trafficgen", "version": trafficgen_version(), "seed": seed, "index": index,
-                      "requested": kind_of(index),
-                      "targetEncounterTypes": [TRAFFICGEN_TYPE[f] for f in target_families],
-                      "targetFamilies": target_families},
-    }
-
-
-def generate_situation(index: int, seed: int = DEFAULT_SEED) -> dict:
-    """Situation ``index`` (from 1) of the catalogue of ``seed``, as maritime-schema JSON data."""
-    from maritime_schema.types.caga import TrafficSituation
+def generate_situation(index: int, seed: int = DEFAULT_SEED) -> GeneratedSituation:
+    """Situation ``index`` (from 1) of the catalogue of ``seed``, as trafficgen writes it."""
     for attempt in range(MAX_ATTEMPTS):
         sub_seed = _sub_seed(seed, index, attempt)
         situation, families = _situation_input(index, random.Random(sub_seed))
         generated = _generate_once(situation, sub_seed)
-        if len(generated.target_ships or []) == len(families):
-            data = to_maritime_schema(generated, index=index, seed=seed, families=families)
-            data["generator"]["attempt"] = attempt
-            TrafficSituation.model_validate(data)
-            return data
+        targets = generated.target_ships or []
+        if len(targets) == len(families):
+            own_id = int(generated.own_ship.static.id)
+            ids = tuple(int(t.static.id) for t in targets)
+            # trafficgen numbers target j (from 1) of the input as own id + j
+            target_families = tuple(families[i - own_id - 1] for i in ids)
+            return GeneratedSituation(index, seed, attempt, trafficgen_text(generated), ids, target_families)
     raise RuntimeError(f"trafficgen placed no complete situation {index} (seed {seed}) "
                        f"in {MAX_ATTEMPTS} attempts")
 
@@ -232,7 +219,7 @@ def generate_catalogue(out: str | Path, seed: int = DEFAULT_SEED, count: int = D
     """Write situations ``1..count`` (or only ``indices``) of ``seed`` into ``out``.
 
     Without ``indices`` the directory's old ``tg_*.json`` files are removed first and
-    ``catalogue.json`` (seed, count, versions, settings) is written.
+    ``catalogue.json`` (seed, count, versions, settings, one entry per situation) is written.
     """
     import logging
     out = Path(out)
@@ -244,35 +231,40 @@ def generate_catalogue(out: str | Path, seed: int = DEFAULT_SEED, count: int = D
         for old in out.glob("tg_*.json"):
             old.unlink()
     logging.getLogger("trafficgen").setLevel(logging.WARNING)
-    written = []
+    written, records = [], []
     for n, index in enumerate(chosen, start=1):
         path = out / file_name(index)
-        path.write_text(_json_text(generate_situation(index, seed)), encoding="utf-8")
+        generated = generate_situation(index, seed)
+        path.write_bytes(generated.text.encode("utf-8"))
         written.append(path)
+        records.append(generated.record())
         if progress and (n % 20 == 0 or n == len(chosen)):
             print(f"{n}/{len(chosen)} situations", file=sys.stderr)
     if indices is None:
-        (out / MANIFEST).write_text(_json_text(manifest(seed, count)), encoding="utf-8")
+        (out / MANIFEST).write_text(_json_text(manifest(seed, count, records)), encoding="utf-8")
     return written
 
 
-def manifest(seed: int, count: int) -> dict:
-    from importlib.metadata import version
+def manifest(seed: int, count: int, situations: list[dict] | None = None) -> dict:
+    """``catalogue.json``: how the catalogue was made and (``situations``) what each file asked for."""
+    from trafficgen.types import MARITIME_SCHEMA_VERSION
     return {
         "generator": "trafficgen", "trafficgenVersion": trafficgen_version(),
-        "maritimeSchemaVersion": version("maritime-schema"), "seed": seed, "count": count,
+        "format": "trafficgen's own output (write_traffic_situations_to_json_file), read by navgame import",
+        "schemaVersion": MARITIME_SCHEMA_VERSION, "seed": seed, "count": count,
         "command": f"python -m navgame.orchestration.trafficgen_catalogue --out DIR --seed {seed} --count {count}",
         "kinds": list(KINDS), "ownPosition": OWN_POSITION, "ownSpeedKn": list(OWN_SPEED_KN),
         "vectorTimeMin": VECTOR_TIME_MIN, "multiTargets": list(MULTI_TARGETS),
         "encounterSettings": encounter_settings(), "ownShipStatic": OWN_SHIP_STATIC,
         "targetShipsStatic": list(TARGET_SHIPS_STATIC),
+        "situations": list(situations or []),
     }
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m navgame.orchestration.trafficgen_catalogue",
-        description="Regenerate the encounter benchmark's trafficgen situations (maritime-schema JSON).")
+        description="Regenerate the encounter benchmark's trafficgen situations (trafficgen's own JSON).")
     parser.add_argument("--out", required=True, help="output directory (its tg_*.json files are replaced)")
     parser.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"catalogue seed (default {DEFAULT_SEED})")
     parser.add_argument("--count", type=int, default=DEFAULT_COUNT,

@@ -156,6 +156,41 @@ def test_trafficgen_situations_are_what_was_requested(generated):
             assert classify(own["course_deg"], target["course_deg"], target["bearing_deg"]) == family, s.name
 
 
+def test_the_catalogue_stores_trafficgens_own_output():
+    # the files are what trafficgen writes (schemaVersion 0.2.0: lat/lon, integer ids, the start
+    # position, speed and course not in "initial"); what was asked for is in catalogue.json
+    files = trafficgen_files()
+    manifest = _stored_manifest()
+    assert [r["file"] for r in manifest["situations"]] == [p.name for p in files]
+    for path, record in zip(files, manifest["situations"]):
+        data = json.loads(path.read_text())
+        assert data["schemaVersion"] == manifest["schemaVersion"] == "0.2.0", path.name
+        assert data["trafficgenVersion"] == manifest["trafficgenVersion"], path.name
+        assert "generator" not in data
+        ships = [data["ownShip"]] + data["targetShips"]
+        assert all(isinstance(ship["static"]["id"], int) for ship in ships), path.name
+        assert all(set(ship["initial"]) == {"heading", "navStatus"} for ship in ships), path.name
+        assert all(set(w["position"]) == {"lat", "lon"} for ship in ships for w in ship["waypoints"])
+        assert record["targetShipIds"] == [t["static"]["id"] for t in data["targetShips"]], path.name
+        assert record["index"] == int(path.stem.rsplit("_", 1)[1])
+
+
+def test_the_catalogue_files_validate_with_trafficgens_own_model():
+    types = pytest.importorskip("trafficgen.types")
+    for path in trafficgen_files()[:30]:
+        situation = types.TrafficSituation.model_validate_json(path.read_text())
+        assert situation.own_ship.waypoints and situation.target_ships
+
+
+def test_the_catalogue_is_read_without_catalogue_json_too(tmp_path, generated):
+    # the families come from catalogue.json; the situations themselves need only the files
+    path = trafficgen_files()[0]
+    (tmp_path / path.name).write_bytes(path.read_bytes())
+    alone = trafficgen_situations(tmp_path)
+    stored = generated[0]
+    assert [s.data for s in alone] == [stored.data] and alone[0].target_families == ()
+
+
 def test_navgame_import_reads_the_catalogue_files(tmp_path):
     for path in trafficgen_files()[:6]:
         scenario, out = import_traffic_situation(path, tmp_path / f"{path.stem}.toml")
@@ -200,7 +235,7 @@ def test_any_subset_regenerates_on_its_own(tmp_path, trafficgen_as_stored):
     for path in written:
         assert path.read_bytes() == (stored / path.name).read_bytes()
     other = trafficgen_catalogue.generate_situation(1, seed + 1)
-    assert other != json.loads((stored / written[0].name).read_text())
+    assert other.text != (stored / written[0].name).read_text()
 
 
 def test_generation_leaves_the_callers_random_state_alone(trafficgen_as_stored):
