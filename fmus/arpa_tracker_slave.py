@@ -18,6 +18,12 @@ overrides it with ``--max-targets``) give the structured variables
 ``doStep(t, h)`` observes the inputs at ``t`` (a radar scan when one is due: every
 ``scan_period``, not every step) and sets the outputs to the tracker's picture at ``t + h``.
 Outputs are zero (status 0) until the first ``doStep``.
+
+Cost per step: the Kalman filters run only on scan steps, and the target inputs are read only
+then. Every step extrapolates the tracks to ``t + h`` (positions, range, bearing, DCPA, TCPA
+change with the own ship's motion; :meth:`ArpaTracker.picture`, vectorised over all slots) and
+writes the outputs as two slice assignments into the flat value store (the value references of
+each track slot are contiguous: status, then ``TRACK_REAL_OUTPUTS``; checked at construction).
 """
 from __future__ import annotations
 
@@ -28,7 +34,7 @@ from pythonfmu.variables import Boolean, Integer
 
 from navgame.fmus.base import NavgameSlave
 from navgame.models.sensors import SensorParameters
-from navgame.models.tracking import ArpaTracker, ShipFix, TrackerParameters
+from navgame.models.tracking import PICTURE_FIELDS, ArpaTracker, ShipFix, TrackerParameters
 
 # Process-noise spectral density; registered here because the base table has no m^2/s^3.
 
@@ -115,6 +121,36 @@ class ArpaTrackerSlave(NavgameSlave):
                 self.vr_track_real.append(self.declare(
                     f"track[{k}].{name}", "output", 0.0, unit=unit, description=text,
                     display_unit=display if display else "default"))
+        self._layout()
+
+    def _layout(self) -> None:
+        """Slices of the value store that step/publish read and write in one go.
+
+        Each group of variables was declared with consecutive value references; this checks it,
+        so that a change of the declaration order cannot silently scramble the outputs.
+        """
+        n, width = self.capacity, 1 + len(TRACK_REAL_OUTPUTS)
+
+        def block(vrs, stride=1):
+            start = vrs[0]
+            if list(vrs) != list(range(start, start + stride * len(vrs), stride)):
+                raise RuntimeError("ArpaTracker variables are not laid out contiguously")
+            return slice(start, start + stride * (len(vrs) - 1) + 1, stride)
+
+        self._own_inputs = block(self.vr_own)
+        self._target_north = block(self.vr_target_north)
+        self._target_east = block(self.vr_target_east)
+        self._target_present = block(self.vr_target_present)
+        self._own_measured = block(self.vr_own_measured)
+        self._track_status = block(self.vr_status, width)
+        self._track_outputs = slice(self.vr_status[0], self.vr_status[0] + n * width)
+        if self.vr_track_real != [vr for k in range(n) for vr in
+                                  range(self.vr_status[k] + 1, self.vr_status[k] + width)]:
+            raise RuntimeError("ArpaTracker track outputs are not laid out slot by slot")
+        # rows of the tracker's picture in output order, and the (slot, output) table
+        self._picture_rows = np.array([PICTURE_FIELDS.index(name)
+                                       for name, *_ in TRACK_REAL_OUTPUTS])
+        self._table = np.zeros((n, width))
 
     def _declare_parameters(self) -> None:
         defaults = {**vars(SensorParameters()), **vars(TrackerParameters())}
@@ -138,22 +174,21 @@ class ArpaTrackerSlave(NavgameSlave):
         self.tracker = ArpaTracker(self.capacity, sensors, tracking, seed=int(self.value("seed")))
 
     def step(self, current_time: float, step_size: float) -> None:
-        values = self._values
-        own = ShipFix(*(float(values[vr]) for vr in self.vr_own))
-        north = np.array([values[vr] for vr in self.vr_target_north], float)
-        east = np.array([values[vr] for vr in self.vr_target_east], float)
-        present = np.array([values[vr] for vr in self.vr_target_present], bool)
-        self.tracker.observe(current_time, own, north, east, present)
+        values, tracker = self._values, self.tracker
+        own = ShipFix(*map(float, values[self._own_inputs]))
+        if tracker.scan_due(current_time):
+            tracker.observe(current_time, own, np.array(values[self._target_north], float),
+                            np.array(values[self._target_east], float),
+                            np.array(values[self._target_present], bool))
+        else:
+            tracker.observe(current_time, own, None, None, None)
         self.publish(current_time + step_size)
 
     def publish(self, time: float) -> None:
         """Write the tracker's picture at ``time`` to the outputs."""
-        est = self.tracker.estimates(time)
-        values = self._values
-        values[self.vr_own_measured[0]] = est.own_course
-        values[self.vr_own_measured[1]] = est.own_speed
-        for vr, status in zip(self.vr_status, est.status.tolist()):
-            values[vr] = status
-        table = np.column_stack([getattr(est, name) for name, *_ in TRACK_REAL_OUTPUTS])
-        for vr, value in zip(self.vr_track_real, table.ravel().tolist()):
-            values[vr] = value
+        tracker, table, values = self.tracker, self._table, self._values
+        # table[k] = (status, TRACK_REAL_OUTPUTS...) of slot k+1, i.e. the output block in order
+        np.take(tracker.picture(time), self._picture_rows, axis=0, out=table[:, 1:].T, mode="clip")
+        values[self._track_outputs] = table.ravel().tolist()
+        values[self._track_status] = tracker.status.tolist()
+        values[self._own_measured] = tracker.own_measured_course, tracker.own_measured_speed

@@ -1,6 +1,6 @@
-"""ARPA target tracking: one Kalman filter per target, track management, CPA estimates.
+"""ARPA target tracking: a Kalman filter per target slot, track management, CPA estimates.
 
-Filter (per target, filterpy ``KalmanFilter``)
+Filter (per slot; all slots stepped together by :class:`BatchedKalmanFilter`)
     Nearly-constant-velocity model in the local frame, state ``x = [n, e, v_n, v_e]`` (m, m/s)
     over ground. Between scans ``dt`` apart (Bar-Shalom, Li & Kirubarajan 2001, *Estimation with
     Applications to Tracking and Navigation*, §6.2.2, continuous white-noise acceleration of
@@ -17,6 +17,22 @@ Filter (per target, filterpy ``KalmanFilter``)
 
     the first-order converted-measurement covariance (ibid. §1.4.2, "Conversion of
     measurements"). A missed scan is ``update(None)``: the prior becomes the posterior.
+
+Filter implementation
+    :class:`BatchedKalmanFilter` holds every slot's ``x`` (shape ``(N, 4)``) and ``P``
+    (``(N, 4, 4)``) in stacked numpy arrays and runs filterpy's equations (predict
+    ``P = F P F^T + Q``, update in Joseph form, ``update(None)`` for a miss) on all slots in one
+    call, boolean masks selecting the slots that have a track or a detection. filterpy's
+    ``KalmanFilter``, one per slot, stays available as the reference
+    (``ArpaTracker(..., filter_backend="filterpy")``, :class:`FilterpyKalmanFilters`);
+    ``tests/crosscheck/test_batched_kf_vs_filterpy.py`` shows that both give the same tracks to
+    1e-9 (the Table 1 co-simulation records the same time series to the bit). Why batched: on one radar scan of the 14 targets of
+    Lisowski's Table 1 (13.4 tracks on average over 3600 s, capacity 20) the filters' predict
+    and update took 530-660 us with filterpy (40-50 us per track, almost all of it per-call
+    Python overhead on 4x4 matrices) and 65-90 us batched (7.3-8.1x); the whole scan with
+    radar, track management and the per-scan part of the picture 710-880 us against
+    200-275 us (3.2-3.6x). Measured in three runs of
+    ``python tests/crosscheck/test_batched_kf_vs_filterpy.py`` on a shared 2-core machine.
 
 Process noise tuning
     ``q = 2e-4 m^2/s^3`` by default. That is far below the usual 0.01-0.05 m^2/s^3 because the
@@ -57,11 +73,14 @@ Own-ship motion and reported estimates
     TCPA as in a real ARPA. Reported per track: position, true course and speed of the filter
     (plus ``target_course_bias`` / ``target_speed_bias``, the article's delta psi_k, delta V_k
     of §4.2), range and bearing from the own ship, and DCPA/TCPA of the relative velocity
-    ``v_k(reported) - v_0(measured)`` (:mod:`navgame.models.kinematics`).
+    ``v_k(reported) - v_0(measured)`` (the equations of :mod:`navgame.models.kinematics`).
 
 Filters are stepped only on radar scans (every ``scan_period``, at the first observation at or
 after each scan time); :meth:`ArpaTracker.estimates` extrapolates the last filter state to any
-time along the estimated velocity (the filter's own prediction, without covariance).
+time along the estimated velocity (the filter's own prediction, without covariance). What does
+not change between scans (reported course, speed and velocity, the relative velocity, which
+slots are active) is computed once per scan; an extrapolation (:meth:`ArpaTracker.picture`) is
+a few vectorised operations over all slots into preallocated arrays.
 
 >>> tracker = ArpaTracker(1, seed=3)
 >>> own = ShipFix(north=0.0, east=0.0, course=0.0, speed=5.0)
@@ -73,16 +92,14 @@ time along the estimated velocity (the filter's own prediction, without covarian
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, fields
 from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
-from filterpy.common import Q_continuous_white_noise
 from filterpy.kalman import KalmanFilter
 
-from .kinematics import course_speed, dcpa_tcpa, range_bearing, velocity
+from .kinematics import RELATIVE_SPEED_EPS, course_speed, velocity
 from .sensors import SensorParameters, SensorSuite
 from .units import knots_to_mps, wrap_to_2pi, wrap_to_pi
 
@@ -112,6 +129,9 @@ class TrackStatus(IntEnum):
 
 #: Statuses whose slot carries estimates (the others report zeros).
 ACTIVE_STATUSES = (TrackStatus.ACQUIRING, TrackStatus.TRACKED, TrackStatus.COASTING)
+# Plain-int codes for the array code (an IntEnum member lookup costs ~1 us).
+_ACQUIRING, _TRACKED, _COASTING, _LOST = (int(TrackStatus.ACQUIRING), int(TrackStatus.TRACKED),
+                                          int(TrackStatus.COASTING), int(TrackStatus.LOST))
 
 
 @dataclass(frozen=True)
@@ -217,27 +237,53 @@ class TrackEstimates:
         return self.vnorth - own_vn, self.veast - own_ve
 
 
-def cv_transition(dt: float) -> np.ndarray:
+#: Measurement matrix ``H = [I, 0]``: the radar measures the position of the state.
+CV_MEASUREMENT = np.hstack([np.eye(2), np.zeros((2, 2))])
+_IDENTITY_4 = np.eye(4)
+#: Signs of the adjugate of a 2x2 matrix.
+_ADJUGATE_SIGNS = np.array([[1.0, -1.0], [-1.0, 1.0]])
+#: Rows of :meth:`ArpaTracker.picture`, the per-slot quantities of :class:`TrackEstimates`.
+PICTURE_FIELDS = ("north", "east", "vnorth", "veast", "range", "bearing", "course", "speed",
+                  "dcpa", "tcpa")
+_NORTH, _EAST, _VNORTH, _VEAST, _RANGE, _BEARING, _COURSE, _SPEED, _DCPA, _TCPA = range(
+    len(PICTURE_FIELDS))
+
+
+def cv_transition(dt) -> np.ndarray:
     """State transition ``F = [[I, dt I], [0, I]]`` of the constant-velocity model.
+
+    A scalar ``dt`` gives one ``(4, 4)`` matrix, an array of them a stack ``dt.shape + (4, 4)``.
 
     >>> cv_transition(2.0) @ np.array([0.0, 0.0, 1.0, -1.0])
     array([ 2., -2.,  1., -1.])
+    >>> cv_transition(np.array([1.0, 3.0]))[:, 1, 3]
+    array([1., 3.])
     """
-    F = np.eye(4)
-    F[0, 2] = F[1, 3] = dt
+    dt = np.asarray(dt, float)
+    F = np.empty(dt.shape + (4, 4))
+    F[...] = _IDENTITY_4
+    F[..., 0, 2] = F[..., 1, 3] = dt
     return F
 
 
-def cv_process_noise(dt: float, q: float) -> np.ndarray:
+def cv_process_noise(dt, q) -> np.ndarray:
     """Discretised continuous white-noise acceleration ``Q`` for state ``[n, e, v_n, v_e]``.
 
-    ``Q = q [[dt^3/3 I, dt^2/2 I], [dt^2/2 I, dt I]]`` (Bar-Shalom et al. 2001, eq. 6.2.2-12).
+    ``Q = q [[dt^3/3 I, dt^2/2 I], [dt^2/2 I, dt I]]`` (Bar-Shalom et al. 2001, eq. 6.2.2-12;
+    filterpy's ``Q_continuous_white_noise(2, dt, q, block_size=2, order_by_dim=False)``).
+    ``dt`` and ``q`` broadcast; arrays give a stack ``shape + (4, 4)``.
 
     >>> cv_process_noise(3.0, 1.0)[[0, 0, 2], [0, 2, 2]]
     array([9. , 4.5, 3. ])
+    >>> cv_process_noise(np.array([1.0, 2.0]), 3.0)[:, 2, 2]
+    array([3., 6.])
     """
-    return Q_continuous_white_noise(dim=2, dt=dt, spectral_density=q, block_size=2,
-                                    order_by_dim=False)
+    dt, q = np.asarray(dt, float), np.asarray(q, float)
+    Q = np.zeros(np.broadcast_shapes(dt.shape, q.shape) + (4, 4))
+    Q[..., 0, 0] = Q[..., 1, 1] = dt ** 3 / 3.0 * q
+    Q[..., 0, 2] = Q[..., 2, 0] = Q[..., 1, 3] = Q[..., 3, 1] = dt ** 2 / 2.0 * q
+    Q[..., 2, 2] = Q[..., 3, 3] = dt * q
+    return Q
 
 
 def converted_measurement_covariance(range_, bearing, range_sigma, bearing_sigma) -> np.ndarray:
@@ -266,82 +312,220 @@ def converted_measurement_covariance(range_, bearing, range_sigma, bearing_sigma
     return R
 
 
-def track_status(hits: int, history, params: TrackerParameters) -> TrackStatus:
-    """Status of an existing track from its detections since acquisition.
+def track_status(hits, misses, detected, params: TrackerParameters) -> np.ndarray:
+    """Status codes of existing tracks from their scans since acquisition (broadcasts).
 
-    ``history`` holds the outcome (True = detected) of its last ``miss_window`` scans.
+    ``hits``: detections since acquisition; ``misses``: missed scans among the last
+    ``miss_window`` since acquisition; ``detected``: whether the latest scan detected the target.
 
     >>> p = TrackerParameters()
-    >>> track_status(4, [True] * 4, p).name, track_status(4, [True] * 4 + [False], p).name
-    ('TRACKED', 'COASTING')
-    >>> track_status(5, [True] * 5 + [False] * 5, p).name
-    'LOST'
+    >>> [TrackStatus(int(track_status(4, m, d, p))).name for m, d in ((0, True), (1, False))]
+    ['TRACKED', 'COASTING']
+    >>> track_status(np.array([5, 2]), np.array([5, 0]), np.array([False, True]), p)
+    array([4, 1])
     """
-    if list(history).count(False) >= params.misses_to_lose:
-        return TrackStatus.LOST
-    if not history[-1]:
-        return TrackStatus.COASTING
-    return TrackStatus.TRACKED if hits >= params.hits_to_confirm else TrackStatus.ACQUIRING
+    return np.where(np.asarray(misses) >= params.misses_to_lose, _LOST,
+                    np.where(np.logical_not(detected), _COASTING,
+                             np.where(np.asarray(hits) >= params.hits_to_confirm,
+                                      _TRACKED, _ACQUIRING)))
 
 
 def inverse_2x2(S: np.ndarray) -> np.ndarray:
-    """Closed-form inverse of a 2x2 matrix, ``S^-1 = [[d, -b], [-c, a]] / (ad - bc)``.
+    """Closed-form inverse ``S^-1 = [[d, -b], [-c, a]] / (ad - bc)`` of stacked 2x2 ``S``.
 
-    Given to filterpy as ``KalmanFilter.inv`` (its hook for the innovation-covariance
-    inverse): measured 2.7 us against 7.9 us for ``numpy.linalg.inv`` on a 2x2, and 46 us
-    against 59 us for one whole ``KalmanFilter.update``.
+    The innovation-covariance inverse of both backends (the batched filter's, and filterpy's
+    ``KalmanFilter.inv`` hook in the reference), so that they differ only in how the matrix
+    products are stacked; also cheaper than ``numpy.linalg.inv`` (measured 10 us against 13 us
+    for 20 stacked 2x2, 5.6 us against 7.5 us for one).
+
+    >>> inverse_2x2(np.array([[[4.0, 2.0], [2.0, 2.0]]]))
+    array([[[ 0.5, -0.5],
+            [-0.5,  1. ]]])
     """
-    a, b, c, d = S[0, 0], S[0, 1], S[1, 0], S[1, 1]
-    return np.array([[d, -b], [-c, a]]) / (a * d - b * c)
+    det = S[..., 0, 0] * S[..., 1, 1] - S[..., 0, 1] * S[..., 1, 0]
+    # [[d, -b], [-c, a]]: both axes reversed, transposed, signed
+    adjugate = np.swapaxes(S[..., ::-1, ::-1], -1, -2) * _ADJUGATE_SIGNS
+    return adjugate / det[..., None, None]
 
 
-class Track:
-    """One target's Kalman filter with its scan history and manoeuvre detector."""
+def _transpose(A: np.ndarray) -> np.ndarray:
+    """``A^T`` of every matrix of a stack, C-contiguous (``matmul`` of a stack with a
+    transposed view takes a slow path: measured 13 us against 6 us for ``F P F^T``, 20 slots)."""
+    return np.ascontiguousarray(np.swapaxes(A, -1, -2))
 
-    def __init__(self, time: float, z: np.ndarray, R: np.ndarray, params: TrackerParameters):
-        kf = KalmanFilter(dim_x=4, dim_z=MEASUREMENT_DIM)
-        kf.x = np.array([[z[0]], [z[1]], [0.0], [0.0]])
-        kf.P = np.zeros((4, 4))
-        kf.P[:2, :2] = R
-        kf.P[2, 2] = kf.P[3, 3] = params.initial_velocity_sigma ** 2
-        kf.H = np.hstack([np.eye(2), np.zeros((2, 2))])
-        kf.R = R
-        kf.inv = inverse_2x2
-        self.kf = kf
-        self.time = time
-        self.hits = 1
-        self.history: deque[bool] = deque([True], maxlen=params.miss_window)
-        self.nis_sum = NIS_SUM_MEAN
-        self.manoeuvring = False
 
-    def predict(self, time: float, F: np.ndarray, Q: np.ndarray) -> None:
-        """Propagate the filter to ``time`` with the matrices of ``dt = time - self.time``."""
-        kf = self.kf
-        kf.F, kf.Q = F, Q
-        # x = F x,  P = F P F^T + Q
-        kf.predict()
-        self.time = time
+class BatchedKalmanFilter:
+    """Linear Kalman filters of ``n`` slots, stepped together on stacked numpy arrays.
 
-    def update(self, z: np.ndarray, R: np.ndarray, params: TrackerParameters) -> None:
-        """Correct with a detection and run the manoeuvre detector."""
-        kf = self.kf
-        kf.R = R
-        # y = z - H x,  S = H P H^T + R,  K = P H^T S^-1,  x = x + K y,  P = (I-KH) P (I-KH)^T + K R K^T
-        kf.update(z)
-        # eps = y^T S^-1 y  (normalised innovation squared)
-        nis = float(kf.y[:, 0] @ kf.SI @ kf.y[:, 0])
-        self.nis_sum = MANOEUVRE_MEMORY * self.nis_sum + nis
-        if self.nis_sum > params.manoeuvre_threshold:
-            self.manoeuvring = True
-        elif self.nis_sum < NIS_SUM_MEAN:
-            self.manoeuvring = False
-        self.hits += 1
-        self.history.append(True)
+    filterpy's ``KalmanFilter`` equations and names, one axis more: ``x`` has shape
+    ``(n, dim_x)``, ``P`` ``(n, dim_x, dim_x)``; ``F`` and ``Q`` of :meth:`predict` are one
+    ``(dim_x, dim_x)`` matrix for every slot or a stack ``(n, dim_x, dim_x)`` (one ``dt`` per
+    slot), ``R`` of :meth:`update` a stack ``(n, dim_z, dim_z)``; ``H`` is fixed. A boolean
+    ``mask`` of shape ``(n,)`` selects the slots a step acts on: the others keep their ``x`` and
+    ``P`` bit for bit, and an update leaves them as filterpy's ``update(None)`` (a missed
+    detection) does: the prior is the posterior, ``y = 0``. ``update(None)`` misses in every
+    slot. After an update, ``y``, ``S``, ``SI`` (= ``S^-1``) and ``K`` hold the updated slots'
+    innovation, its covariance and inverse, and the gain.
 
-    def miss(self) -> None:
-        """Record a missed scan: ``update(None)`` keeps the prediction as the posterior."""
-        self.kf.update(None)
-        self.history.append(False)
+    Parameters
+    ----------
+    n, dim_x, dim_z : int
+        Number of slots, state and measurement dimensions (``dim_z`` = 2 inverts ``S`` in
+        closed form, :func:`inverse_2x2`).
+    H : array_like, shape (dim_z, dim_x)
+        Measurement matrix.
+
+    >>> kf = BatchedKalmanFilter(2, 4, 2, CV_MEASUREMENT)
+    >>> kf.initiate(np.array([True, True]), np.zeros((2, 4)), np.stack([np.eye(4)] * 2))
+    >>> kf.predict(cv_transition(1.0), cv_process_noise(1.0, 0.0))
+    >>> kf.update(np.array([[2.0, 0.0], [9.0, 9.0]]), np.stack([2.0 * np.eye(2)] * 2),
+    ...           mask=np.array([True, False]))        # slot 2: a missed detection
+    >>> kf.x
+    array([[1. , 0. , 0.5, 0. ],
+           [0. , 0. , 0. , 0. ]])
+    """
+
+    def __init__(self, n: int, dim_x: int, dim_z: int, H):
+        self.H = np.array(H, float)
+        if self.H.shape != (dim_z, dim_x):
+            raise ValueError(f"H has shape {self.H.shape}, expected {(dim_z, dim_x)}")
+        self.x = np.zeros((n, dim_x))
+        self.P = np.zeros((n, dim_x, dim_x))
+        self.y = np.zeros((n, dim_z))
+        self.S = np.zeros((n, dim_z, dim_z))
+        self.SI = np.zeros((n, dim_z, dim_z))
+        self.K = np.zeros((n, dim_x, dim_z))
+        self._HT = np.ascontiguousarray(self.H.T)
+        self._I = np.eye(dim_x)
+        self._inv = inverse_2x2 if dim_z == 2 else np.linalg.inv
+
+    def initiate(self, mask: np.ndarray, x: np.ndarray, P: np.ndarray) -> None:
+        """Start the filters of the ``mask`` slots from ``x`` ``(n, dim_x)``, ``P`` (stacks)."""
+        self.x[mask] = x[mask]
+        self.P[mask] = P[mask]
+
+    def drop(self, mask: np.ndarray) -> None:
+        """Forget the filters of the ``mask`` slots (``x = 0``, ``P = 0``)."""
+        self.x[mask] = 0.0
+        self.P[mask] = 0.0
+
+    def predict(self, F: np.ndarray, Q: np.ndarray, mask: np.ndarray | None = None) -> None:
+        """Propagate the ``mask`` slots (all if None) with transition ``F``, process noise ``Q``."""
+        # x = F x
+        x = (F @ self.x[..., None])[..., 0]
+        # P = F P F^T + Q
+        P = F @ self.P @ _transpose(F) + Q
+        if mask is None:
+            self.x, self.P = x, P
+        else:
+            np.copyto(self.x, x, where=mask[:, None])
+            np.copyto(self.P, P, where=mask[:, None, None])
+
+    def update(self, z: np.ndarray | None, R: np.ndarray | None = None,
+               mask: np.ndarray | None = None) -> None:
+        """Correct the ``mask`` slots (all if None) with measurements ``z`` ``(n, dim_z)``.
+
+        ``z = None``: a missed detection in every slot, the prediction is kept.
+        """
+        if z is None:
+            self.y[...] = 0.0
+            return
+        H = self.H
+        # y = z - H x
+        y = z - (H @ self.x[..., None])[..., 0]
+        # PHT = P H^T
+        PHT = self.P @ self._HT
+        # S = H P H^T + R
+        S = H @ PHT + R
+        # SI = S^-1
+        SI = self._inv(S)
+        # K = P H^T S^-1
+        K = PHT @ SI
+        # x = x + K y
+        x = self.x + (K @ y[..., None])[..., 0]
+        # I_KH = I - K H
+        I_KH = self._I - K @ H
+        # P = (I - K H) P (I - K H)^T + K R K^T   (Joseph form)
+        P = I_KH @ self.P @ _transpose(I_KH) + K @ R @ _transpose(K)
+        if mask is None:
+            self.x, self.P, self.y, self.S, self.SI, self.K = x, P, y, S, SI, K
+            return
+        column, matrix = mask[:, None], mask[:, None, None]
+        np.copyto(self.x, x, where=column)
+        np.copyto(self.P, P, where=matrix)
+        self.y[...] = 0.0
+        np.copyto(self.y, y, where=column)
+        np.copyto(self.S, S, where=matrix)
+        np.copyto(self.SI, SI, where=matrix)
+        np.copyto(self.K, K, where=matrix)
+
+
+class FilterpyKalmanFilters:
+    """The reference backend: one filterpy ``KalmanFilter`` per slot, behind the interface of
+    :class:`BatchedKalmanFilter` (same arguments and attributes; ``x``, ``P``, ``y``, ``SI``
+    mirror the filters' own after every step). A slot has a filter between :meth:`initiate`
+    and :meth:`drop`; steps skip slots without one."""
+
+    def __init__(self, n: int, dim_x: int, dim_z: int, H):
+        self.H = np.array(H, float)
+        self.dim_x, self.dim_z = dim_x, dim_z
+        self.filters: list[KalmanFilter | None] = [None] * n
+        self.x = np.zeros((n, dim_x))
+        self.P = np.zeros((n, dim_x, dim_x))
+        self.y = np.zeros((n, dim_z))
+        self.SI = np.zeros((n, dim_z, dim_z))
+
+    def _slots(self, mask):
+        n = len(self.filters)
+        ks = range(n) if mask is None else np.flatnonzero(mask).tolist()
+        return [k for k in ks if self.filters[k] is not None]
+
+    def initiate(self, mask: np.ndarray, x: np.ndarray, P: np.ndarray) -> None:
+        for k in np.flatnonzero(mask).tolist():
+            kf = KalmanFilter(dim_x=self.dim_x, dim_z=self.dim_z)
+            kf.x = x[k][:, None].copy()
+            kf.P = P[k].copy()
+            kf.H = self.H
+            kf.inv = inverse_2x2
+            self.filters[k] = kf
+            self.x[k], self.P[k] = x[k], P[k]
+
+    def drop(self, mask: np.ndarray) -> None:
+        for k in np.flatnonzero(mask).tolist():
+            self.filters[k] = None
+            self.x[k] = 0.0
+            self.P[k] = 0.0
+
+    def predict(self, F: np.ndarray, Q: np.ndarray, mask: np.ndarray | None = None) -> None:
+        n = len(self.filters)
+        F = np.broadcast_to(F, (n, self.dim_x, self.dim_x))
+        Q = np.broadcast_to(Q, (n, self.dim_x, self.dim_x))
+        for k in self._slots(mask):
+            kf = self.filters[k]
+            # x = F x,  P = F P F^T + Q
+            kf.predict(F=np.array(F[k]), Q=np.array(Q[k]))
+            self.x[k], self.P[k] = kf.x[:, 0], kf.P
+
+    def update(self, z: np.ndarray | None, R: np.ndarray | None = None,
+               mask: np.ndarray | None = None) -> None:
+        detected = (np.zeros(len(self.filters), bool) if z is None
+                    else np.ones(len(self.filters), bool) if mask is None else mask)
+        for k in self._slots(None):
+            kf = self.filters[k]
+            if detected[k]:
+                kf.R = np.array(R[k])
+                # y = z - H x, S = H P H^T + R, K = P H^T S^-1, x = x + K y,
+                # P = (I - K H) P (I - K H)^T + K R K^T
+                kf.update(np.array(z[k]))
+                self.SI[k] = kf.SI
+            else:
+                # missed detection: the prior is the posterior
+                kf.update(None)
+            self.x[k], self.P[k], self.y[k] = kf.x[:, 0], kf.P, kf.y[:, 0]
+
+
+#: Filter implementations selectable with ``ArpaTracker(filter_backend=...)``.
+FILTER_BACKENDS = {"batched": BatchedKalmanFilter, "filterpy": FilterpyKalmanFilters}
 
 
 class OwnMotionEstimate:
@@ -374,7 +558,7 @@ class OwnMotionEstimate:
 
 
 class ArpaTracker:
-    """Radar, gyro, log and one Kalman filter per target slot (module docstring).
+    """Radar, gyro, log and a Kalman filter per target slot (module docstring).
 
     Parameters
     ----------
@@ -386,27 +570,53 @@ class ArpaTracker:
         Filter tuning and track-management rules.
     seed : int
         Seed of the one random generator behind every sensor error.
+    filter_backend : {"batched", "filterpy"}
+        :class:`BatchedKalmanFilter` (default) or the reference :class:`FilterpyKalmanFilters`;
+        both give the same tracks (to rounding).
+
+    Per-slot state: ``status`` (:class:`TrackStatus` codes), ``filter`` (``x``, ``P`` of every
+    slot's filter at its last scan, zeros without a track), ``hits``, ``history`` (the outcome,
+    True = detected, of the last ``miss_window`` scans since acquisition, True before it),
+    ``nis_sum`` and ``manoeuvring`` (the manoeuvre detector).
     """
 
     def __init__(self, capacity: int, sensors: SensorParameters | None = None,
-                 tracking: TrackerParameters | None = None, seed: int = 0):
+                 tracking: TrackerParameters | None = None, seed: int = 0,
+                 filter_backend: str = "batched"):
         if not isinstance(capacity, (int, np.integer)) or capacity < 1:
             raise ValueError(f"capacity = {capacity!r}: must be an integer >= 1")
-        self.capacity = int(capacity)
+        if filter_backend not in FILTER_BACKENDS:
+            raise ValueError(f"filter_backend = {filter_backend!r}: must be one of "
+                             f"{', '.join(map(repr, FILTER_BACKENDS))}")
+        n = self.capacity = int(capacity)
         self.sensor_params = sensors if sensors is not None else SensorParameters()
         self.params = tracking if tracking is not None else TrackerParameters()
         self.sensors = SensorSuite(self.sensor_params, seed)
         self.own_motion = OwnMotionEstimate(self.params.own_course_time_constant,
                                             self.params.own_speed_time_constant)
-        self.tracks: list[Track | None] = [None] * self.capacity
-        self.status = np.zeros(self.capacity, dtype=np.int64)
-        self._state = np.zeros((self.capacity, 4))      # filter x at the last scan, per slot
-        self._state_time = np.zeros(self.capacity)
-        self._matrices: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
+        self.filter_backend = filter_backend
+        self.filter = FILTER_BACKENDS[filter_backend](n, 4, MEASUREMENT_DIM, CV_MEASUREMENT)
+        self.status = np.zeros(n, dtype=np.int64)
+        self.has_track = np.zeros(n, bool)
+        self.hits = np.zeros(n, dtype=np.int64)
+        self.history = np.ones((n, self.params.miss_window), bool)
+        self._history_column = 0                         # column of the latest scan's outcome
+        self.nis_sum = np.full(n, NIS_SUM_MEAN)
+        self.manoeuvring = np.zeros(n, bool)
+        self._state_time = np.zeros(n)                   # time of each slot's filter state
         self.own_fix = ShipFix(0.0, 0.0, 0.0, 0.0)
         self.own_time = 0.0
         self.first_scan_time: float | None = None
         self.scans = 0
+        # The picture (rows PICTURE_FIELDS) and what of it changes only on scans.
+        self._picture = np.zeros((len(PICTURE_FIELDS), n))
+        self._scratch = np.zeros((3, n))
+        self._inactive = np.ones(n, bool)
+        self._relative_velocity = np.zeros((2, n))      # v_k(reported) - v_0(measured)
+        self._moving = np.zeros(n, bool)
+        self._speed_sq = np.ones(n)                     # |v|^2 where moving, else 1
+        self._own_velocity = (0.0, 0.0)
+        self._refresh_motion()
 
     # -- scheduling ----------------------------------------------------------------------
     @property
@@ -416,21 +626,29 @@ class ArpaTracker:
             return None
         return self.first_scan_time + self.scans * self.sensor_params.scan_period
 
+    def scan_due(self, time: float) -> bool:
+        """Whether an observation at ``time`` scans the radar (the first one always does)."""
+        return (self.first_scan_time is None
+                or time >= self.first_scan_time + self.scans * self.sensor_params.scan_period
+                - SCAN_TIME_TOLERANCE)
+
     def observe(self, time: float, own: ShipFix, target_north, target_east, target_present) -> bool:
         """Take the situation at ``time``; scan the radar if a scan is due. Returns whether it did.
 
         The first observation scans; later scans follow on the grid
         ``first_scan_time + m * scan_period``, each at the first observation at or after its
-        scheduled time (so observations coarser than the scan period scan every time).
+        scheduled time (so observations coarser than the scan period scan every time). The
+        target arrays are read only when a scan is due (:meth:`scan_due`); otherwise they may
+        be None.
         """
         if self.first_scan_time is not None and time < self.own_time - SCAN_TIME_TOLERANCE:
             raise ValueError(f"observation at t = {time!r} s is before the previous one at "
                              f"t = {self.own_time!r} s (restore a saved state to go back)")
         self.own_fix, self.own_time = own, time
+        if not self.scan_due(time):
+            return False
         if self.first_scan_time is None:
             self.first_scan_time = time
-        if time < self.next_scan_time - SCAN_TIME_TOLERANCE:
-            return False
         self.scan(time, own, target_north, target_east, target_present)
         self.scans = self._scans_after(time)
         return True
@@ -453,15 +671,8 @@ class ArpaTracker:
         return scans
 
     # -- one radar scan ------------------------------------------------------------------
-    def _transition(self, dt: float, q: float) -> tuple[np.ndarray, np.ndarray]:
-        key = (round(dt, 9), q)
-        matrices = self._matrices.get(key)
-        if matrices is None:
-            matrices = self._matrices[key] = (cv_transition(dt), cv_process_noise(dt, q))
-        return matrices
-
     def scan(self, time: float, own: ShipFix, target_north, target_east, target_present) -> None:
-        """One radar scan now: measure, then predict/update every slot's filter."""
+        """One radar scan now: measure, then predict/update every track's filter at once."""
         course, speed = self.sensors.measure_own_motion(own.course, own.speed)
         self.own_motion.update(time, course, speed)
         target_north = np.asarray(target_north, float)
@@ -471,37 +682,81 @@ class ArpaTracker:
                              f"{target_north.shape} north and {target_east.shape} east")
         radar = self.sensors.scan_radar(target_north - own.north, target_east - own.east,
                                         target_present)
-        z_north = own.north + radar.range * np.cos(radar.bearing)
-        z_east = own.east + radar.range * np.sin(radar.bearing)
+        z = np.empty((self.capacity, MEASUREMENT_DIM))
+        z[:, 0] = own.north + radar.range * np.cos(radar.bearing)
+        z[:, 1] = own.east + radar.range * np.sin(radar.bearing)
         R = converted_measurement_covariance(radar.range, radar.bearing,
                                              self.sensor_params.range_sigma,
                                              self.sensor_params.bearing_sigma)
-        for k in range(self.capacity):
-            detected = bool(radar.detected[k])
-            track = self.tracks[k]
-            if track is None:
-                if not detected:
-                    continue
-                track = self.tracks[k] = Track(time, (z_north[k], z_east[k]), R[k], self.params)
-            else:
-                q = (self.params.manoeuvre_process_noise if track.manoeuvring
-                     else self.params.process_noise)
-                track.predict(time, *self._transition(time - track.time, q))
-                if detected:
-                    track.update(np.array([z_north[k], z_east[k]]), R[k], self.params)
-                else:
-                    track.miss()
-            self._record(k, track, time)
+        p = self.params
+        detected = radar.detected
+        existing = self.has_track
+        hit = existing & detected
+        acquired = detected & ~existing
+        # Existing tracks: predict to now (each with its own dt and q), update the detected.
+        dt = np.where(existing, time - self._state_time, 0.0)
+        q = np.where(self.manoeuvring, p.manoeuvre_process_noise, p.process_noise)
+        self.filter.predict(cv_transition(dt), cv_process_noise(dt, q), existing)
+        self.filter.update(z, R, hit)
+        self._detect_manoeuvres(hit)
+        self.hits += hit
+        # this scan's outcome of every existing track into the ring buffer of the last scans
+        self._history_column = (self._history_column + 1) % p.miss_window
+        self.history[existing, self._history_column] = detected[existing]
+        # New tracks: the measured position, zero velocity.
+        if acquired.any():
+            x0 = np.zeros((self.capacity, 4))
+            x0[:, :2] = z
+            P0 = np.zeros((self.capacity, 4, 4))
+            P0[:, :2, :2] = R
+            P0[:, 2, 2] = P0[:, 3, 3] = p.initial_velocity_sigma ** 2
+            self.filter.initiate(acquired, x0, P0)
+            self.history[acquired] = True
+            self.hits[acquired] = 1
+            self.nis_sum[acquired] = NIS_SUM_MEAN
+            self.manoeuvring[acquired] = False
+        stepped = existing | acquired
+        self._state_time[stepped] = time
+        status = track_status(self.hits, p.miss_window - self.history.sum(axis=1),
+                              self.history[:, self._history_column], p)
+        self.status[stepped] = status[stepped]
+        lost = stepped & (self.status == _LOST)
+        if lost.any():
+            self.filter.drop(lost)
+        self.has_track = stepped & ~lost
+        self._refresh_motion()
 
-    def _record(self, k: int, track: Track, time: float) -> None:
-        status = track_status(track.hits, track.history, self.params)
-        self.status[k] = status
-        if status == TrackStatus.LOST:
-            self.tracks[k] = None
-            self._state[k] = 0.0
-        else:
-            self._state[k] = track.kf.x[:, 0]
-        self._state_time[k] = time
+    def _detect_manoeuvres(self, hit: np.ndarray) -> None:
+        """Fold the updated slots' NIS into the fading sum; switch ``manoeuvring`` on and off."""
+        y, SI = self.filter.y, self.filter.SI
+        # eps = y^T S^-1 y  (normalised innovation squared)
+        nis = np.einsum("ki,kij,kj->k", y, SI, y)
+        # s_k = rho s_{k-1} + eps_k
+        self.nis_sum = np.where(hit, MANOEUVRE_MEMORY * self.nis_sum + nis, self.nis_sum)
+        on = hit & (self.nis_sum > self.params.manoeuvre_threshold)
+        off = hit & ~on & (self.nis_sum < NIS_SUM_MEAN)
+        self.manoeuvring = (self.manoeuvring | on) & ~off
+
+    def _refresh_motion(self) -> None:
+        """The part of the picture that changes only on scans: reported target motion, the
+        relative velocity the DCPA/TCPA use, which slots are active."""
+        x, p, pic = self.filter.x, self.params, self._picture
+        course, speed = course_speed(x[:, 2], x[:, 3])
+        course = np.mod(course + p.target_course_bias, 2.0 * np.pi)
+        speed = np.maximum(speed + p.target_speed_bias, 0.0)
+        vnorth, veast = velocity(speed, course)
+        own_vn, own_ve = velocity(self.own_motion.speed, self.own_motion.course)
+        self._own_velocity = (float(own_vn), float(own_ve))
+        rel_v = self._relative_velocity
+        np.subtract(vnorth, own_vn, out=rel_v[0])
+        np.subtract(veast, own_ve, out=rel_v[1])
+        # |v|^2, and whether the geometry changes at all (kinematics.dcpa_tcpa)
+        speed_sq = rel_v[0] * rel_v[0] + rel_v[1] * rel_v[1]
+        self._moving = speed_sq > RELATIVE_SPEED_EPS ** 2
+        self._speed_sq = np.where(self._moving, speed_sq, 1.0)
+        self._inactive = ~self.has_track               # status none or lost
+        # (inactive slots are zeroed by picture())
+        pic[_VNORTH], pic[_VEAST], pic[_COURSE], pic[_SPEED] = vnorth, veast, course, speed
 
     # -- the picture -----------------------------------------------------------------------
     @property
@@ -514,31 +769,59 @@ class ArpaTracker:
         """Damped log speed (m/s) used for the relative motion."""
         return self.own_motion.speed
 
+    def picture(self, time: float) -> np.ndarray:
+        """Every slot's track at ``time``, extrapolated from its last scan, as an array.
+
+        Rows :data:`PICTURE_FIELDS`, one column per slot, zeros where no track is active. The
+        array is the tracker's own buffer, overwritten by the next call (copy what you keep;
+        :meth:`estimates` does). The own ship is placed at its last GPS fix moved on by its
+        measured velocity over ``time - own_time``; range, bearing, DCPA and TCPA are those of
+        :mod:`navgame.models.kinematics` (``range_bearing``, ``dcpa_tcpa``), written out here
+        over preallocated arrays.
+        """
+        x, pic, (rel_north, rel_east, work) = self.filter.x, self._picture, self._scratch
+        north, east = pic[_NORTH], pic[_EAST]
+        rel_vnorth, rel_veast = self._relative_velocity
+        # n = n_k + v_n,k (t - t_k),  e = e_k + v_e,k (t - t_k)
+        np.subtract(time, self._state_time, out=work)
+        np.multiply(x[:, 2], work, out=north)
+        north += x[:, 0]
+        np.multiply(x[:, 3], work, out=east)
+        east += x[:, 1]
+        # p = p_k - (p_0 + v_0 (t - t_0))
+        own_age = time - self.own_time
+        own_vn, own_ve = self._own_velocity
+        np.subtract(north, self.own_fix.north + own_vn * own_age, out=rel_north)
+        np.subtract(east, self.own_fix.east + own_ve * own_age, out=rel_east)
+        # range |p|, bearing atan2(p_e, p_n) in [0, 2 pi)
+        np.hypot(rel_north, rel_east, out=pic[_RANGE])
+        np.arctan2(rel_east, rel_north, out=pic[_BEARING])
+        np.mod(pic[_BEARING], 2.0 * np.pi, out=pic[_BEARING])
+        # TCPA = max(-(p . v) / |v|^2, 0)  (0 when |v| ~ 0)
+        tcpa = pic[_TCPA]
+        np.multiply(rel_north, rel_vnorth, out=tcpa)
+        np.multiply(rel_east, rel_veast, out=work)
+        tcpa += work
+        np.negative(tcpa, out=tcpa)
+        np.divide(tcpa, self._speed_sq, out=tcpa)
+        np.copyto(tcpa, 0.0, where=~self._moving)
+        np.maximum(tcpa, 0.0, out=tcpa)
+        # DCPA = |p + v TCPA|
+        np.multiply(rel_vnorth, tcpa, out=work)
+        rel_north += work
+        np.multiply(rel_veast, tcpa, out=work)
+        rel_east += work
+        np.hypot(rel_north, rel_east, out=pic[_DCPA])
+        np.copyto(pic, 0.0, where=self._inactive)
+        return pic
+
     def estimates(self, time: float) -> TrackEstimates:
-        """Every slot's track at ``time``, extrapolated from its last scan.
+        """Every slot's track at ``time``, extrapolated from its last scan (:meth:`picture`).
 
         The own ship is placed at its last GPS fix moved on by its measured velocity over
         ``time - own_time``; reported target motion includes the target course/speed biases.
         """
-        x = self._state
-        age = time - self._state_time
-        north = x[:, 0] + x[:, 2] * age
-        east = x[:, 1] + x[:, 3] * age
-        course, speed = course_speed(x[:, 2], x[:, 3])
-        course = np.mod(course + self.params.target_course_bias, 2.0 * np.pi)
-        speed = np.maximum(speed + self.params.target_speed_bias, 0.0)
-        vnorth, veast = velocity(speed, course)
-        own_course, own_speed = self.own_motion.course, self.own_motion.speed
-        own_vn, own_ve = velocity(own_speed, own_course)
-        own_age = time - self.own_time
-        rel_north = north - (self.own_fix.north + own_vn * own_age)
-        rel_east = east - (self.own_fix.east + own_ve * own_age)
-        range_, bearing = range_bearing(rel_north, rel_east)
-        dcpa, tcpa = dcpa_tcpa(rel_north, rel_east, vnorth - own_vn, veast - own_ve)
-        per_slot = dict(north=north, east=east, vnorth=vnorth, veast=veast, range=range_,
-                        bearing=bearing, course=course, speed=speed, dcpa=dcpa, tcpa=tcpa)
-        active = (self.status >= TrackStatus.ACQUIRING) & (self.status <= TrackStatus.COASTING)
+        pic = self.picture(time)
         return TrackEstimates(time=time, status=self.status.copy(),
-                              own_course=own_course, own_speed=own_speed,
-                              **{name: np.where(active, values, 0.0)
-                                 for name, values in per_slot.items()})
+                              own_course=self.own_motion.course, own_speed=self.own_motion.speed,
+                              **{name: pic[i].copy() for i, name in enumerate(PICTURE_FIELDS)})

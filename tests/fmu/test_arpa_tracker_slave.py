@@ -195,3 +195,26 @@ def test_radar_scans_only_on_the_scan_period():
     _run(slave, vrs, range(0, 11))
     assert slave.tracker.scans == 5                    # t = 0, 3, 5, 8, 10
     assert math.isclose(slave.tracker.next_scan_time, 12.5)
+
+
+def test_target_inputs_matter_only_on_scan_steps_and_outputs_move_every_step():
+    """Between scans the targets are not looked at (the filters do not step), yet every step
+    extrapolates the tracks: the own ship moved, so range, bearing, DCPA and TCPA change."""
+    plain, vrs = _initialised(capacity=3, seed=4)
+    scrambled, _ = _initialised(capacity=3, seed=4)
+    _run(plain, vrs, range(0, 20))
+    for t in range(0, 20):
+        _set_inputs(scrambled, vrs, t)
+        if not scrambled.tracker.scan_due(float(t)):
+            scrambled.set_real([vrs[f"target[{k}].north"] for k in (1, 2, 3)], [1e7, -1e7, 3.0])
+            scrambled.set_boolean([vrs["target[1].present"]], [False])
+        assert scrambled.do_step(float(t), 1.0)
+    assert _outputs(plain, vrs) == _outputs(scrambled, vrs)
+    _run(plain, vrs, [20])                             # a scan (t = 20 s is on the grid)
+    _set_inputs(plain, vrs, 21.0)
+    assert not plain.tracker.scan_due(21.0)
+    before = [plain.value(f"track[1].{name}") for name in ("range", "bearing", "dcpa", "tcpa")]
+    assert plain.do_step(21.0, 1.0)
+    after = [plain.value(f"track[1].{name}") for name in ("range", "bearing", "dcpa", "tcpa")]
+    assert all(a != b for a, b in zip(before, after))
+    assert plain.value("track[1].course") == plain.tracker.estimates(22.0).course[0]

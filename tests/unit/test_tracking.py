@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import navgame.models.tracking as tracking
-from navgame.models.kinematics import cpa, velocity
+from navgame.models.kinematics import course_speed, cpa, dcpa_tcpa, range_bearing, velocity
 from navgame.models.sensors import SensorParameters
 from navgame.models.tracking import (ArpaTracker, ShipFix, TrackerParameters, TrackStatus,
                                      converted_measurement_covariance, cv_process_noise,
@@ -267,10 +267,39 @@ def test_between_scans_estimates_move_linearly_without_filter_steps():
     tracker = ArpaTracker(1, seed=0)
     targets = straight(nm_to_m(5), 0.0, 5.0, math.pi / 2)
     run(tracker, targets, scan_times(100.0))
-    x_before = tracker.tracks[0].kf.x.copy()
+    x_before, P_before = tracker.filter.x.copy(), tracker.filter.P.copy()
     e1, e2 = tracker.estimates(101.0), tracker.estimates(102.0)
-    assert np.array_equal(tracker.tracks[0].kf.x, x_before)
+    assert np.array_equal(tracker.filter.x, x_before) and np.array_equal(tracker.filter.P, P_before)
     assert e2.east[0] - e1.east[0] == pytest.approx(e1.veast[0] * 1.0)
+
+
+def test_the_picture_is_the_kinematics_of_the_last_filter_state():
+    """The per-step extrapolation is written out over preallocated arrays; it must be exactly
+    the relative motion of navgame.models.kinematics (approaching, receding, lost slots)."""
+    tracker = ArpaTracker(4, seed=6)
+
+    def targets(t):
+        return (np.array([nm_to_m(6) - 4.0 * t, nm_to_m(1), -nm_to_m(2), nm_to_m(3)]),
+                np.array([0.0, 2.0 * t - nm_to_m(2), nm_to_m(4) + 3.0 * t, 0.0]))
+    run(tracker, targets, scan_times(100.0), present=lambda t: [True, True, True, t < 50.0])
+    assert tracker.status.tolist() == [2, 2, 2, 4]
+    t = 101.0
+    est = tracker.estimates(t)
+    x, age = tracker.filter.x, t - 100.0
+    course, speed = course_speed(x[:, 2], x[:, 3])
+    own_vn, own_ve = velocity(est.own_speed, est.own_course)
+    own_age = t - tracker.own_time
+    own_n, own_e = tracker.own_fix.north + own_vn * own_age, tracker.own_fix.east + own_ve * own_age
+    rel_n, rel_e = x[:, 0] + x[:, 2] * age - own_n, x[:, 1] + x[:, 3] * age - own_e
+    rel_vn, rel_ve = est.relative_velocity()
+    range_, bearing = range_bearing(rel_n, rel_e)
+    dcpa, tcpa = dcpa_tcpa(rel_n, rel_e, rel_vn, rel_ve)
+    active = slice(0, 3)
+    for name, expected in (("range", range_), ("bearing", bearing), ("dcpa", dcpa), ("tcpa", tcpa),
+                           ("course", course), ("speed", speed)):
+        assert np.array_equal(getattr(est, name)[active], expected[active]), name
+        assert getattr(est, name)[3] == 0.0
+    assert (tcpa[:3] > 0).any() and (tcpa[:3] == 0).any()        # approaching and receding
 
 
 def test_own_motion_damping_averages_noise_and_wraps_through_north():
