@@ -219,6 +219,46 @@ class FmuComponent:
             self._do_step = self._raw("fmi2DoStep")
         self._check("fmi2DoStep", self._do_step(self._fmu.component, time, step, 1))
 
+    # -- prepared calls for the master's step loop: no lookups, no allocation per call -----
+    def reader(self, kind: str, vrs) -> "callable":
+        """``read()`` -> the current values of ``vrs`` (one bulk ``fmi2Get*``)."""
+        function, name = self._raw(self._GETTERS[kind]), self._GETTERS[kind]
+        arrays = _TypedArrays(kind, list(vrs))
+        handle, vr_array, n, values = self._fmu.component, arrays.vrs, arrays.n, arrays.values
+        check = self._check
+
+        def read():
+            status = function(handle, vr_array, n, values)
+            if status > 1:
+                check(name, status)
+            return values[:]
+        return read
+
+    def writer(self, kind: str, vrs) -> "callable":
+        """``write(values)``: one bulk ``fmi2Set*`` of ``vrs``."""
+        function, name = self._raw(self._SETTERS[kind]), self._SETTERS[kind]
+        arrays = _TypedArrays(kind, list(vrs))
+        handle, vr_array, n, values = self._fmu.component, arrays.vrs, arrays.n, arrays.values
+        check = self._check
+
+        def write(new_values):
+            values[:] = new_values
+            status = function(handle, vr_array, n, values)
+            if status > 1:
+                check(name, status)
+        return write
+
+    def stepper(self) -> "callable":
+        """``step(time, size)``: ``fmi2DoStep`` with the status checked."""
+        function, handle, check = self._raw("fmi2DoStep"), self._fmu.component, self._check
+
+        def step(time, size):
+            self.time = time
+            status = function(handle, time, size, 1)
+            if status > 1:
+                check("fmi2DoStep", status)
+        return step
+
     def terminate(self) -> None:
         """Terminate and free the instance; never raises (used on error paths too)."""
         if not self._instantiated:
@@ -279,6 +319,17 @@ class InprocessComponent:
         if not self.slave.do_step(time, step):
             # pythonfmu reports a refused step as fmi2Discard; mirror it.
             raise FmuStatusError(self.name, "fmi2DoStep", 2, time, self._last_message())
+
+    def reader(self, kind: str, vrs):
+        getter, vrs = self._getters[kind], list(vrs)
+        return lambda: getter(vrs)
+
+    def writer(self, kind: str, vrs):
+        setter, vrs = self._setters[kind], list(vrs)
+        return lambda values: setter(vrs, values)
+
+    def stepper(self):
+        return self.do_step
 
     def terminate(self) -> None:
         self.slave.terminate()

@@ -96,6 +96,20 @@ class JacobiMaster:
             seen_targets.add((con.target, con.target_variable))
             inputs[con.target][dst.type].append((dst.value_reference, src))
         self.probe_slots = [slot_of(p.component, p.variable) for p in self.system.probes]
+        # Renumber so that each (component, value type) output block is contiguous: the step
+        # loop then moves a component's outputs into the buffer with one slice assignment.
+        renumber, next_slot = {}, 0
+        for name in outputs:
+            for kind in VALUE_TYPES:
+                for _, old in outputs[name][kind]:
+                    renumber[old] = next_slot
+                    next_slot += 1
+        slots = {key: renumber[old] for key, old in slots.items()}
+        outputs = {name: {kind: [(vr, renumber[old]) for vr, old in items] for kind, items in per.items()}
+                   for name, per in outputs.items()}
+        inputs = {name: {kind: [(vr, renumber[old]) for vr, old in items] for kind, items in per.items()}
+                  for name, per in inputs.items()}
+        self.probe_slots = [renumber[old] for old in self.probe_slots]
         self.n_slots = len(slots)
         self.slot_names = [""] * len(slots)
         for (component, variable), slot in slots.items():
@@ -129,19 +143,36 @@ class JacobiMaster:
         return [(interface.variable(name, spec.name), value) for name, value in spec.start_values.items()]
 
     # -- run ----------------------------------------------------------------------------------
-    def _read_outputs(self, buffer: list) -> None:
+    def _prepare_transfers(self) -> None:
+        """Bind the step loop's calls once: (read, slice) per output block, (write, pick) per
+        input block, one step function per component (``reader``/``writer``/``stepper`` of the
+        component when it has them, else its generic ``get_values``/``set_values``)."""
+        self._reads, self._writes = [], []
         for name, ports in self._out_ports.items():
             component = self.components[name]
             for port in ports:
-                values = component.get_values(port.kind, port.vrs)
-                for slot, value in zip(port.indices, values):
-                    buffer[slot] = value
-
-    def _write_inputs(self, buffer: list) -> None:
+                make = getattr(component, "reader", None)
+                read = (make(port.kind, port.vrs) if make else
+                        (lambda c=component, k=port.kind, v=port.vrs: c.get_values(k, v)))
+                self._reads.append((read, slice(port.indices[0], port.indices[-1] + 1)))
         for name, ports in self._in_ports.items():
             component = self.components[name]
             for port in ports:
-                component.set_values(port.kind, port.vrs, port.pick(buffer))
+                make = getattr(component, "writer", None)
+                write = (make(port.kind, port.vrs) if make else
+                         (lambda values, c=component, k=port.kind, v=port.vrs: c.set_values(k, v, values)))
+                self._writes.append((write, port.pick))
+        self._steps = [getattr(self.components[spec.name], "stepper", None) for spec in self.system.components]
+        self._steps = [make() if make else self.components[spec.name].do_step
+                       for make, spec in zip(self._steps, self.system.components)]
+
+    def _read_outputs(self, buffer: list) -> None:
+        for read, block in self._reads:
+            buffer[block] = read()
+
+    def _write_inputs(self, buffer: list) -> None:
+        for write, pick in self._writes:
+            write(pick(buffer))
 
     def _non_finite_sources(self, buffer: list) -> str:
         """Which outputs hold a non-finite value now (to name the producer of a bad value)."""
@@ -167,8 +198,6 @@ class JacobiMaster:
         times = recording.time
         step = system.step
         t0 = system.start_time
-        order = [spec.name for spec in system.components]
-        components = [self.components[name] for name in order]
         events = self._events
         next_event = 0
         initialised = []
@@ -176,20 +205,23 @@ class JacobiMaster:
             for spec in system.components:
                 self.components[spec.name].initialize(t0, system.stop_time, self._start_values(spec))
                 initialised.append(spec.name)
-            self._read_outputs(buffer)
+            self._prepare_transfers()
+            steps = self._steps
+            read_outputs, write_inputs = self._read_outputs, self._write_inputs
+            read_outputs(buffer)
             times[0] = t0
             values[0] = probe(buffer)
             recording.rows = 1
             for i in range(n):
                 t = t0 + i * step
-                self._write_inputs(buffer)
+                write_inputs(buffer)
                 while next_event < len(events) and events[next_event][0] <= i:
                     _, name, kind, vr, value = events[next_event]
                     self.components[name].set_values(kind, (vr,), (value,))
                     next_event += 1
-                for component in components:
-                    component.do_step(t, step)
-                self._read_outputs(buffer)
+                for do_step in steps:
+                    do_step(t, step)
+                read_outputs(buffer)
                 times[i + 1] = t0 + (i + 1) * step
                 values[i + 1] = probe(buffer)
                 recording.rows = i + 2
