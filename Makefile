@@ -8,7 +8,7 @@ NAVGAME := $(VENV)/bin/navgame
 OUT ?= results
 STAMP := $(shell date +%Y%m%d-%H%M%S)
 
-.PHONY: paper demo test fmus benchmarks clean
+.PHONY: paper demo test fmus benchmarks encounter-benchmark clean
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -34,3 +34,7 @@ clean:
 
 benchmarks: fmus
 	$(PY) tests/benchmarks/bench_cosim.py --out .
+
+encounter-benchmark: fmus
+	$(NAVGAME) benchmark --set full --out $(OUT)/benchmark-$(STAMP)
+	@echo "Open $(OUT)/benchmark-$(STAMP)/BENCHMARK.md (G vs NG per target behaviour)"

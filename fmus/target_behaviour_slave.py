@@ -43,7 +43,7 @@ REAL_PARAMETERS = (
     ("decision_period", 60.0, "s", "time between decisions (colregs, adversarial)"),
     ("decision_horizon", minutes_to_s(20.0), "s", "risk of collision only for TCPA up to this"),
     ("assessment_range", nm_to_m(8.0), "m", "colregs: the encounter is assessed within this range"),
-    ("stand_on_release_range", nm_to_m(0.5), "m",
+    ("stand_on_release_range", nm_to_m(2.0), "m",
      "colregs: a stand-on vessel acts (Rule 17(b)) when closer than this with risk of collision"),
     ("random_mean_interval", 600.0, "s", "random: mean time between alterations"),
 )

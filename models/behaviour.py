@@ -19,14 +19,18 @@ against the own ship, for the ``TargetBehaviour`` FMU:
     to ``ψ_k`` once the own ship is past and clear (Rule 8(d): TCPA <= 0 on the present motions,
     and no risk of collision on ``ψ_k``). A
     stand-on vessel keeps course and speed (Rule 17(a)(i)) until the range is below
-    ``stand_on_release_range`` with DCPA < D_s; then it takes the give-way alteration to
+    ``stand_on_release_range`` (default 2 nm) with risk of collision still there on its course;
+    then it takes the give-way alteration to
     starboard (Rule 17(b), and 17(c): not to port for a vessel on its own port side).
 ``adversarial``
     the target plays, at every decision, its risk-maximising pure strategy of the game the own
     ship solves: the alteration ``Δψₖʲ`` of ``ψ_k + Δψₖʲ`` (j over the target strategy set)
     that maximises the collision risk of eq. (6) against the own ship on its present course and
-    speed (its best reply; ties go to the smallest ``|Δψₖʲ|``). This is the worst case that G
-    guards against.
+    speed (its best reply; ties go to the smallest ``|Δψₖʲ|``, port before starboard). This is
+    the target's side of the game G solves, played. It is not always the reply that minimises
+    the DCPA: eq. (6) also rewards a short TCPA and range, so a target close ahead may turn
+    away to bring the CPA nearer in time (own ship 10 kn north, a 5 kn target 2 nm ahead on a
+    collision course turns -60 deg, DCPA 0 -> 1.0 nm).
 ``random``
     at random times (exponential intervals of mean ``random_mean_interval``) the target takes an
     alteration drawn uniformly from its strategy set, from a seeded ``numpy`` generator (PCG64),
@@ -82,7 +86,7 @@ class BehaviourParameters:
     decision_period: float = 60.0
     decision_horizon: float = 1200.0
     assessment_range: float = nm_to_m(8.0)
-    stand_on_release_range: float = nm_to_m(0.5)
+    stand_on_release_range: float = nm_to_m(2.0)
     random_mean_interval: float = 600.0
     seed: int = 1
 
@@ -104,8 +108,8 @@ class BehaviourParameters:
             raise ValueError(f"max_alteration = {self.max_alteration!r} must be <= pi")
         if self.max_alteration / self.alteration_step > 180.0 + 1e-9:
             raise ValueError("max_alteration / alteration_step must be <= 180")
-        if not 0 <= int(self.seed) < 2 ** 63:
-            raise ValueError(f"seed = {self.seed!r} must be in [0, 2^63)")
+        if not 0 <= int(self.seed) < 2 ** 31:
+            raise ValueError(f"seed = {self.seed!r} must be in [0, 2^31) (an FMI Integer)")
 
     @property
     def alterations(self) -> np.ndarray:
@@ -199,7 +203,7 @@ class TargetBehaviour:
             if self.encounter is Encounter.NONE:
                 return
         act = gives_way(self.encounter) or (
-            stands_on(self.encounter) and range_ < p.stand_on_release_range)
+            stands_on(self.encounter) and risk_on_reference and range_ < p.stand_on_release_range)
         if act:
             needed = give_way_alteration(this.north, this.east, p.reference_course, this.speed,
                                          own.north, own.east, own.course, own.speed,

@@ -33,9 +33,11 @@ encounter              condition (first match, after ``TCPA > 0``)
 ``CROSSING_GIVE_WAY``  otherwise (both within ``pi - s_o`` of the other's heading, i.e. forward
                        of 22.5 deg abaft the beam) with ``beta - alpha > 0`` (Rule 15)
 ``CROSSING_STAND_ON``  otherwise with ``beta - alpha < 0`` (Rules 15 and 17)
-``NONE``               otherwise: ``beta == alpha`` (within :data:`SIDE_TOLERANCE`), i.e.
-                       exactly reciprocal courses on parallel tracks, outside the head-on
-                       sector: the tracks never cross and neither Rule 14 nor 15 applies
+``HEAD_ON``            otherwise, ``beta == alpha`` (within :data:`SIDE_TOLERANCE`): reciprocal
+                       courses on parallel tracks seen outside the head-on sector (they pass
+                       side by side, the tracks never cross, so Rule 15 cannot apply): Rule
+                       14(c), "when in doubt ... assume that [a head-on situation] does exist"
+                       (a parallel offset inside D_s has a growing bearing as the range closes)
 =====================  ==========================================================================
 
 The stern-sector boundary is strict: at exactly 112.5 deg from the heading a vessel is *not*
@@ -76,8 +78,11 @@ from .units import nm_to_m
 #: 112.5 deg: a relative bearing with a larger magnitude is more than 22.5 deg abaft the beam
 #: (Rule 13(b)); with the default ``overtaking_sector`` of 67.5 deg this is ``pi - 67.5 deg``.
 ABAFT_THE_BEAM_LIMIT = math.radians(112.5)
+#: The beam: "forward of the beam" (Rule 19(d)(i)) is a relative bearing below this.
+BEAM = math.radians(90.0)
 #: ``|beta - alpha|`` (rad) at or below this counts as 0 (exactly reciprocal courses, passing
-#: clear outside the head-on sector: ``NONE``), so that rounding cannot pick a crossing role.
+#: side by side outside the head-on sector: Rule 14(c)), so that rounding cannot pick a
+#: crossing role.
 SIDE_TOLERANCE = 1e-9
 #: Default ``assessment_range`` of :func:`assess_colregs`: 8 nm (the ARPA's long-range scale).
 DEFAULT_ASSESSMENT_RANGE = nm_to_m(8.0)
@@ -171,6 +176,9 @@ def classify_encounters(north, east, course, speed, other_north, other_east, oth
     result[closing & other_abaft & ~this_abaft] = Encounter.OVERTAKEN
     result[forward & (side > 0.0)] = Encounter.CROSSING_GIVE_WAY
     result[forward & (side < 0.0)] = Encounter.CROSSING_STAND_ON
+    # Rule 14(c): reciprocal courses (within the head-on sector) that see each other on the same
+    # side at the same angle never cross tracks; when in doubt the situation is head-on
+    result[forward & (side == 0.0) & (reciprocity <= head_on_sector)] = Encounter.HEAD_ON
     return result
 
 
@@ -356,21 +364,28 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
                    other_course, other_speed, safe_distance: float, *,
                    assessment_range: float = DEFAULT_ASSESSMENT_RANGE,
                    stand_on_release_range: float = DEFAULT_STAND_ON_RELEASE_RANGE,
-                   significant: float = math.radians(5.0)) -> ColregAssessment:
+                   significant: float = math.radians(5.0),
+                   own_plan: tuple[float, float] | None = None) -> ColregAssessment:
     """Assess whether the own ship of a recorded run behaved as COLREG require against one target.
 
     Definitions (all from the recorded samples; the own ship's view):
 
     1. *Risk of collision* (Rule 7) at a sample: range ``<= assessment_range``, ``DCPA <
-       safe_distance`` and ``TCPA > 0`` on the recorded courses and speeds
-       (:func:`navgame.models.kinematics.cpa`). ``first_time`` is the first such sample, and the
-       encounter is :func:`classify_encounter` there. Without one: ``NONE``, ``nan``, ``nan``,
-       every check ``None``, compliant.
-    2. *Window*: ``first_time`` up to the sample of the smallest range at or after it (the
-       closest approach). The *alteration* at a sample is the own course change from the course
-       at ``first_time`` (unwrapped, + starboard); ``own_alteration`` is the one of largest
-       magnitude in the window. An alteration is *significant* when ``|alteration| >=
-       significant`` (5 deg: Rule 8(b), large enough to be readily apparent).
+       safe_distance`` and ``TCPA > 0`` (:func:`navgame.models.kinematics.cpa`) of the target's
+       recorded motion against the own ship's *reference* motion. ``first_time`` is the first
+       such sample, and the encounter is :func:`classify_encounter` there. Without one:
+       ``NONE``, ``nan``, ``nan``, every check ``None``, compliant. With ``own_plan = (course0,
+       speed0)`` the reference motion is the own ship's plan, dead-reckoned from its first
+       sample: the encounter as it would develop had the own ship not manoeuvred, so an
+       alteration made before the target came within ``assessment_range`` neither hides the
+       encounter nor changes its type. Without it, the recorded own motion (the situation as
+       an observer sees it at each sample).
+    2. *Window*: ``first_time`` up to the sample of the smallest recorded range at or after it
+       (the closest approach). The *alteration* at a sample is the own course change (unwrapped,
+       + starboard) from ``course0`` with ``own_plan``, else from the course at ``first_time``;
+       ``own_alteration`` is the one of largest magnitude in the window. An alteration is
+       *significant* when ``|alteration| >= significant`` (5 deg: Rule 8(b), large enough to be
+       readily apparent).
     3. ``starboard_when_give_way`` (Rules 14(a), 15, 16), when the encounter is ``HEAD_ON`` or
        ``CROSSING_GIVE_WAY``: ``True`` if the first significant alteration in the window is to
        starboard; ``False`` if it is to port. Without a significant alteration: ``True`` if the
@@ -378,7 +393,8 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
        the target manoeuvred), ``False`` if not (the give-way vessel took no action, Rule 16).
        ``None`` for the other encounters (Rule 13 leaves the overtaking side free).
     4. ``no_port_for_starboard_bow`` (Rule 17(c), Rule 19(d)(i)), when the target is on the
-       starboard bow at ``first_time`` (relative bearing in [0, 112.5 deg]) and the own ship is
+       starboard bow at ``first_time`` (relative bearing in [0, 90 deg]: forward of the
+       starboard beam, Rule 19(d)(i)) and the own ship is
        not overtaking it (Rule 13 and the exception of Rule 19(d)(i)): ``True`` unless some
        alteration in the window is ``<= -significant`` (to port); ``None`` otherwise.
     5. ``stood_on`` (Rule 17(a)(i)), when the encounter is ``CROSSING_STAND_ON`` or
@@ -449,18 +465,31 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
         raise ValueError(f"significant = {significant!r} must be finite and > 0")
 
     range_ = np.hypot(other_north - own_north, other_east - own_east)
-    dcpa, tcpa = cpa(own_north, own_east, own_speed, own_course,
+    if own_plan is None:
+        ref_north, ref_east, ref_course, ref_speed = own_north, own_east, own_course, own_speed
+    else:
+        course0, speed0 = (float(v) for v in own_plan)
+        if not (math.isfinite(course0) and math.isfinite(speed0) and speed0 >= 0.0):
+            raise ValueError(f"own_plan = {own_plan!r}: course and speed must be finite, speed >= 0")
+        elapsed = time - time[0]
+        ref_north = own_north[0] + speed0 * math.cos(course0) * elapsed
+        ref_east = own_east[0] + speed0 * math.sin(course0) * elapsed
+        ref_course, ref_speed = np.full(n, course0), np.full(n, speed0)
+    ref_range = np.hypot(other_north - ref_north, other_east - ref_east)
+    dcpa, tcpa = cpa(ref_north, ref_east, ref_speed, ref_course,
                      other_north, other_east, other_speed, other_course)
-    risk = (range_ <= assessment_range) & (dcpa < safe_distance) & (tcpa > 0.0)
+    risk = (ref_range <= assessment_range) & (dcpa < safe_distance) & (tcpa > 0.0)
     if not risk.any():
         return ColregAssessment(Encounter.NONE, math.nan, math.nan, None, None, None, True)
 
     first = int(np.argmax(risk))
     closest = first + int(np.argmin(range_[first:]))
-    encounter = classify_encounter(own_north[first], own_east[first], own_course[first],
-                                   own_speed[first], other_north[first], other_east[first],
+    encounter = classify_encounter(ref_north[first], ref_east[first], ref_course[first],
+                                   ref_speed[first], other_north[first], other_east[first],
                                    other_course[first], other_speed[first])
     alteration = _cumulative_alteration(own_course[first:closest + 1])
+    if own_plan is not None:                     # measured from the planned course
+        alteration = alteration + float(angle_difference(own_course[first], ref_course[first]))
     own_alteration = float(alteration[int(np.argmax(np.abs(alteration)))])
     significant_at = np.flatnonzero(np.abs(alteration) >= significant)
 
@@ -472,9 +501,9 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
             starboard_when_give_way = bool(range_[closest] >= safe_distance)
 
     no_port_for_starboard_bow = None
-    beta, _ = _relative_bearings(own_north[first], own_east[first], own_course[first],
+    beta, _ = _relative_bearings(ref_north[first], ref_east[first], ref_course[first],
                                  other_north[first], other_east[first], other_course[first])
-    if 0.0 <= float(beta) <= ABAFT_THE_BEAM_LIMIT and encounter is not Encounter.OVERTAKING:
+    if 0.0 <= float(beta) <= BEAM and encounter is not Encounter.OVERTAKING:
         no_port_for_starboard_bow = bool(alteration.min() > -significant)
 
     stood_on = None

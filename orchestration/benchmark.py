@@ -11,8 +11,8 @@ D_s violations, minimum distance, final deviation, path length and time lost aga
 initial course line (:mod:`navgame.models.colregs`), and the own ship's COLREG compliance
 towards each target (:func:`navgame.models.colregs.assess_colregs`). Every run is one Dask task
 (:mod:`navgame.orchestration.dask_sweep`) writing ``DIR/runs/<run_id>.json`` atomically; a run
-whose file exists with the same fingerprint (the configuration and the code behind a run) is
-not run again, so an interrupted benchmark restarted on the same ``DIR`` only runs what is
+whose file exists with the same fingerprint (its scenario, the engine and the code behind a
+run: :func:`run_fingerprint`) is not run again, so an interrupted benchmark restarted on the same ``DIR`` only runs what is
 missing. The aggregate table, figures and ``BENCHMARK.md`` are written by
 :mod:`navgame.orchestration.benchmark_report`.
 
@@ -40,10 +40,10 @@ from .dask_sweep import DEFAULT_RETRIES, Task, dask_client, run_tasks
 from .errors import InvalidInputError
 from .results import atomic_write_text, summarise
 from .scenario import scenario_from_dict
-from .sensitivity import code_fingerprint, existing_runs, write_run_file
+from .sensitivity import code_fingerprint, write_run_file
 from .system import OWN
 
-RUN_FORMAT = "navgame-benchmark-run-1"
+RUN_FORMAT = "navgame-benchmark-run-2"
 #: Orchestration modules a benchmark run's result depends on.
 RUN_CODE = ("master.py", "system.py", "engines.py", "components.py", "run.py", "scenario.py",
             "results.py", "benchmark.py", "encounters.py")
@@ -102,7 +102,7 @@ class RunSpec:
 def situation_seed(base_seed: int, name: str) -> int:
     """A per-situation scenario seed (so random targets differ between situations), from a hash."""
     digest = hashlib.sha256(f"{int(base_seed)}:{name}".encode()).digest()
-    return int.from_bytes(digest[:4], "little")
+    return int.from_bytes(digest[:4], "little") >> 1       # 31 bits: an FMI Integer
 
 
 def benchmark_scenario(data: dict, config: BenchmarkConfig, algorithm: str, behaviour: str,
@@ -160,7 +160,8 @@ def run_metrics(scenario, recording) -> dict:
         n, e = recording.column(f"{name}.north"), recording.column(f"{name}.east")
         c = recording.column(f"{name}.course")
         v = np.full_like(n, knots_to_mps(target.speed_kn))
-        assessments.append(assess_colregs(t, own_n, own_e, own_c, own_v, n, e, c, v, safe))
+        assessments.append(assess_colregs(t, own_n, own_e, own_c, own_v, n, e, c, v, safe,
+                                          own_plan=(course0, speed0)))
     return {
         "path_length_nm": float(m_to_nm(path_length(own_n, own_e))),
         "time_lost_s": float(time_lost(t, own_n, own_e, course0, speed0)) if speed0 > 0 else 0.0,
@@ -202,11 +203,27 @@ class BenchmarkResult:
     wall_time_s: float
 
 
-def benchmark_fingerprint(specs: list[RunSpec], config: BenchmarkConfig) -> str:
-    """Hash of the configuration, every run's scenario and the code: the reuse key of run files."""
-    text = json.dumps({"format": RUN_FORMAT, "config": asdict(config),
-                       "runs": {s.run_id: s.scenario for s in specs}}, sort_keys=True)
-    return hashlib.sha256(f"{text}:{code_fingerprint(RUN_CODE)}".encode()).hexdigest()[:16]
+def run_fingerprint(spec: RunSpec, engine: str, code: str) -> str:
+    """Hash of what determines one run's result: its scenario, the engine and the code. A run
+    file is reused when its fingerprint matches, whatever else the invocation changes."""
+    text = json.dumps({"format": RUN_FORMAT, "scenario": spec.scenario, "engine": engine},
+                      sort_keys=True)
+    return hashlib.sha256(f"{text}:{code}".encode()).hexdigest()[:16]
+
+
+def reusable_runs(runs_dir: Path, expected: dict[str, str]) -> dict[str, dict]:
+    """Run files of ``runs_dir`` whose fingerprint is the expected one for their run id."""
+    found = {}
+    for run_id, fingerprint in expected.items():
+        path = runs_dir / f"{run_id}.json"
+        try:
+            record = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if (isinstance(record, dict) and record.get("format") == RUN_FORMAT
+                and record.get("run_id") == run_id and record.get("fingerprint") == fingerprint):
+            found[run_id] = record
+    return found
 
 
 def _open_out(out: Path) -> None:
@@ -237,12 +254,11 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
     specs = run_specs(situations, config)
     out = Path(out)
     _open_out(out)
-    fingerprint = benchmark_fingerprint(specs, config)
+    code = code_fingerprint(RUN_CODE)
+    expected = {s.run_id: run_fingerprint(s, config.engine, code) for s in specs}
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
-    wanted = {s.run_id for s in specs}
-    records = {rid: rec for rid, rec in existing_runs(runs_dir, fingerprint, RUN_FORMAT).items()
-               if rid in wanted}
+    records = reusable_runs(runs_dir, expected)
     reused = len(records)
     pending = [s for s in specs if s.run_id not in records]
     failures: dict[str, str] = {}
@@ -252,8 +268,8 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
 
             from .fmu_cache import ensure_fmus
             ensure_fmus(DEFAULT_MAX_TARGETS)
-        tasks = [Task(f"navgame-benchmark-{fingerprint}-{s.run_id}", execute_run,
-                      (s, str(runs_dir.resolve()), fingerprint, config.engine)) for s in pending]
+        tasks = [Task(f"navgame-benchmark-{expected[s.run_id]}-{s.run_id}", execute_run,
+                      (s, str(runs_dir.resolve()), expected[s.run_id], config.engine)) for s in pending]
         by_key = {task.key: spec for task, spec in zip(tasks, pending)}
         update, close = _progress(len(specs), reused, progress)
         try:
@@ -275,7 +291,7 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
     meta = {"label": label, "situations": len(situations), "runs": len(specs),
             "executed": len(pending), "reused": reused, "failures": failures,
             "workers": None if scheduler else workers, "scheduler": scheduler,
-            "config": asdict(config), "fingerprint": fingerprint,
+            "config": asdict(config), "code": code,
             "wall_time_s": round(wall, 2),
             "families": sorted({s.family for s in situations})}
     from .benchmark_report import write_report

@@ -114,10 +114,14 @@ def findings(table: list[dict], pairs: dict[str, dict]) -> list[str]:
         g, ng = cells.get((behaviour, "G")), cells.get((behaviour, "NG"))
         if not g or not ng or not g["complete"] or not ng["complete"]:
             continue
-        dv = g["violation_rate"] - ng["violation_rate"]
-        verdict = ("G is safer" if dv < -1e-9 else "G is less safe" if dv > 1e-9
-                   else "G and NG are equally safe by this measure")
         p = pairs.get(behaviour, {})
+        # the verdict from the paired runs (same situations), else from the rates
+        if p.get("pairs"):
+            dv = p["g_violation_only"] - p["ng_violation_only"]
+        else:
+            dv = g["violation_rate"] - ng["violation_rate"]
+        verdict = ("G is safer" if dv < 0 else "G is less safe" if dv > 0
+                   else "G and NG are equally safe by this measure")
         text = (f"**{behaviour}**: {verdict}: D_s violated in {_pct(g['violation_rate'])} of G runs "
                 f"against {_pct(ng['violation_rate'])} of NG runs; collisions (< 0.1 nm) "
                 f"{_pct(g['collision_rate'])} against {_pct(ng['collision_rate'])}; mean minimum "

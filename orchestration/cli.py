@@ -96,8 +96,9 @@ def cmd_run(args) -> int:
     from .run import RunOptions, apply_overrides, run_scenario
     from .scenario import load_scenario
     scenario = load_scenario(args.scenario)
-    if args.seed is not None and args.seed < 0:
-        raise InvalidInputError(f"--seed {args.seed}: must be >= 0")
+    if args.seed is not None and not 0 <= args.seed < 2 ** 31:
+        raise InvalidInputError(f"--seed {args.seed}: must be in [0, 2^31) (the FMUs take it as "
+                                "an FMI Integer)")
     scenario = apply_overrides(scenario, algorithm=args.algorithm, strategy_set=args.strategy_set,
                                selection=args.selection, seed=args.seed)
     name = Path(args.scenario).stem

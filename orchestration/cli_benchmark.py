@@ -63,10 +63,12 @@ def selected_situations(situation_set: str, families):
 
 def cmd_benchmark(args) -> int:
     from .benchmark import BenchmarkConfig, run_benchmark
-    if not 0 <= args.seed < 2 ** 63:
-        raise InvalidInputError(f"--seed {args.seed}: must be in [0, 2^63)")
-    config = BenchmarkConfig(algorithms=tuple(a.upper() for a in args.algorithms),
-                             behaviours=tuple(args.behaviours), engine=args.engine,
+    if not 0 <= args.seed < 2 ** 31:
+        raise InvalidInputError(f"--seed {args.seed}: must be in [0, 2^31)")
+    if args.retries < 0:
+        raise InvalidInputError(f"--retries {args.retries}: must be >= 0")
+    config = BenchmarkConfig(algorithms=tuple(dict.fromkeys(a.upper() for a in args.algorithms)),
+                             behaviours=tuple(dict.fromkeys(args.behaviours)), engine=args.engine,
                              seed=args.seed, retries=args.retries)
     situations = selected_situations(args.situation_set, args.families)
     result = run_benchmark(situations, args.out, config, scheduler=args.scheduler,

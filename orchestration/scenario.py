@@ -87,7 +87,7 @@ class Behaviour(_Strict):
     max_alteration_deg: Optional[Annotated[float, Field(ge=0.0, le=180.0)]] = None
     alteration_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
     assessment_range_nm: Annotated[float, Field(gt=0.0, le=100.0)] = 8.0
-    stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 0.5
+    stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 2.0
     random_mean_interval_s: Annotated[float, Field(gt=0.0, le=86400.0)] = 600.0
 
     @model_validator(mode="after")
@@ -104,7 +104,8 @@ class Behaviour(_Strict):
 class Simulation(_Strict):
     stop_time_s: Annotated[float, Field(gt=0.0, le=10 * 86400.0)]
     step_s: Annotated[float, Field(gt=0.0, le=600.0)] = 1.0
-    seed: Annotated[int, Field(ge=0, lt=2 ** 63)] = 1
+    #: below 2^31: the FMUs take it as an FMI Integer (32-bit signed)
+    seed: Annotated[int, Field(ge=0, lt=2 ** 31)] = 1
 
     @model_validator(mode="after")
     def _steps_align(self):

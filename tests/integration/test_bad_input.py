@@ -48,6 +48,8 @@ SCENARIO_CASES = {
     "zero_stop_time": (edit("stop_time_s = 1200", "stop_time_s = 0"), ["simulation.stop_time_s"]),
     "negative_manoeuvre_time": (edit("time_s = 60", "time_s = -5"), ["own_ship.manoeuvres[1].time_s"]),
     "huge_seed": (edit("seed = 1", "seed = 99999999999999999999"), ["simulation.seed"]),
+    # an FMI Integer is 32-bit signed: 2^31 would wrap to a negative seed inside the FMUs
+    "seed_beyond_fmi_integer": (edit("seed = 1", "seed = 2147483648"), ["simulation.seed", "2147483648"]),
     "empty_file": ("", ["title", "missing"]),
     "unknown_algorithm": (edit("algorithm = \"G\"", "algorithm = \"X\"", TABLE1_TEXT), ["control.algorithm"]),
     "unknown_strategy_set": (edit('strategy_set = "E"', 'strategy_set = "F"', TABLE1_TEXT), ["control.strategy_set"]),

@@ -84,6 +84,11 @@ def test_a_restart_reuses_every_run(benchmark_dir):
     assert result.returncode == 0, result.stderr[-2000:]
     assert f"({len(before)} reused, 0 run now)" in result.stdout
     assert {p.name: p.read_bytes() for p in (out / "runs").glob("*.json")} == before
+    # a narrower invocation (one behaviour, a duplicate in the list) reuses its runs too
+    result = _navgame("benchmark", "--set", "reduced", "--behaviours", "random,random", "--out",
+                      str(out), "--no-progress")
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert f"{2 * len(reduced_set())} runs ({2 * len(reduced_set())} reused, 0 run now)" in result.stdout
 
 
 @pytest.mark.parametrize("args,needle", [
@@ -112,3 +117,20 @@ def test_an_out_that_is_a_file_or_holds_other_things_is_refused(tmp_path):
         assert result.returncode == 2 and str(out) in result.stderr, result.stderr
     assert afile.read_text() == "keep me" and (other / "mine.txt").read_text() == "keep me too"
     assert sorted(p.name for p in other.iterdir()) == ["mine.txt"]
+
+
+def test_the_fmu_engine_gives_the_inprocess_results(benchmark_dir, tmp_path):
+    """The FMUs (through fmpy) reproduce the inprocess runs exactly, seeds of every size included."""
+    out, _ = benchmark_dir
+    fmu_out = tmp_path / "fmu"
+    result = _navgame("benchmark", "--set", "reduced", "--families", "crossing-stand-on,trafficgen",
+                      "--behaviours", "adversarial,random", "--engine", "fmu", "--out", str(fmu_out),
+                      "--no-progress")
+    assert result.returncode == 0, result.stderr[-3000:]
+    fmu_runs = {p.stem: json.loads(p.read_text()) for p in (fmu_out / "runs").glob("*.json")}
+    assert len(fmu_runs) == 2 * 2 * 2
+    for run_id, record in fmu_runs.items():
+        inproc = json.loads((out / "runs" / f"{run_id}.json").read_text())
+        assert record["engine"] == "fmu" and inproc["engine"] == "inprocess"
+        for key in ("min_distance_by_target_nm", "final_deviation_nm", "time_lost_s", "colregs", "decisions"):
+            assert record[key] == inproc[key], (run_id, key)

@@ -89,9 +89,15 @@ def test_receding_or_steady_range_is_none():
     assert both_views(ship(0, 0, 180, 10), ship(6, 0, 0, 10)) == (Encounter.NONE, Encounter.NONE)
 
 
-def test_exactly_reciprocal_outside_head_on_sector_is_none():
-    # parallel reciprocal tracks 1.5 nm apart seen at 20 deg: the tracks never cross
-    assert both_views(OWN, at_bearing(4, 20, 180, 10)) == (Encounter.NONE, Encounter.NONE)
+def test_exactly_reciprocal_side_by_side_is_head_on_by_rule_14c():
+    # parallel reciprocal tracks 1.5 nm apart seen at 20 deg: the tracks never cross, so no
+    # crossing role exists; Rule 14(c): in doubt, head-on (both alter to starboard)
+    assert both_views(OWN, at_bearing(4, 20, 180, 10)) == (Encounter.HEAD_ON, Encounter.HEAD_ON)
+    # a 0.9 nm offset, the reviewer's case: head-on at 8, 5 and 3 nm
+    for distance in (8.0, 5.0, 3.0):
+        bearing = math.degrees(math.asin(0.9 / distance))
+        assert both_views(OWN, at_bearing(distance, bearing, 180, 12)) == (Encounter.HEAD_ON,
+                                                                           Encounter.HEAD_ON)
 
 
 # -- boundaries -------------------------------------------------------------------------------
@@ -474,3 +480,27 @@ def test_time_lost_against_a_given_reference_distance():
         pytest.approx(1852.0 / (10 * KN))
     with pytest.raises(ValueError, match="speed0"):
         time_lost(T, north, east, 0.0, 0.0)
+
+
+def _early_turn_run(turn_deg):
+    """Own ship 16 kn north turns ``turn_deg`` at t = 60 s; a head-on target at 22.4 kn starts
+    12.8 nm ahead with a 0.1 nm offset (the encounter enters 8 nm after the turn)."""
+    t = np.arange(0.0, 1500.0, 5.0)
+    v_own, v_tgt = 16 * 1852 / 3600, 22.4 * 1852 / 3600
+    course = np.where(t < 60.0, 0.0, math.radians(turn_deg))
+    n = np.concatenate(([0.0], np.cumsum(v_own * np.cos(course[:-1]) * 5.0)))
+    e = np.concatenate(([0.0], np.cumsum(v_own * np.sin(course[:-1]) * 5.0)))
+    tn, te = 12.8 * 1852 - v_tgt * t, np.full_like(t, 0.1 * 1852)
+    return t, n, e, course, v_own, tn, te, math.pi, v_tgt
+
+
+def test_with_the_own_plan_an_early_manoeuvre_neither_hides_nor_retypes_the_encounter():
+    for turn, compliant in ((20.0, True), (-30.0, False)):
+        t, n, e, c, v, tn, te, tc, tv = _early_turn_run(turn)
+        planned = assess_colregs(t, n, e, c, v, tn, te, tc, tv, 1852.0, own_plan=(0.0, v))
+        assert planned.encounter == Encounter.HEAD_ON
+        assert planned.own_alteration == pytest.approx(math.radians(turn))
+        assert planned.starboard_when_give_way is compliant and planned.compliant is compliant
+    # without the plan the port turn removed the risk before 8 nm: never assessed
+    t, n, e, c, v, tn, te, tc, tv = _early_turn_run(-30.0)
+    assert assess_colregs(t, n, e, c, v, tn, te, tc, tv, 1852.0).encounter == Encounter.NONE
