@@ -15,7 +15,8 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   true course and speed over ground; ``dcpa``/``tcpa``/``north``/``east`` are accepted for
   wiring and diagnostics but not used: DCPA and TCPA are recomputed for every strategy pair.
 * parameters ``algorithm`` (Integer: 0 = game control G, 1 = non-game control NG),
-  ``selection`` (Integer: 0 = min-deviation, 1 = min-risk), the strategy progressions, D_s,
+  ``selection`` (Integer: 0 = min-deviation, 1 = min-risk), ``fallback`` (Integer: what
+  fallback (b) orders, 0 = the game solution, 1 = max-dcpa), the strategy progressions, D_s,
   T_s, the weights of eq. (6), ``decision_period``, ``decision_horizon``, ``reference_course``
   and ``advance_time``.
 * outputs ``course_order``, ``course_alteration`` (rad), ``game_value``, ``max_risk``,
@@ -31,7 +32,7 @@ import numpy as np
 from pythonfmu.variables import Boolean, Integer
 
 from navgame.fmus.base import FmuInputError, NavgameSlave
-from navgame.models.game import ALGORITHMS, SELECTIONS, ControllerParameters, GameController
+from navgame.models.game import ALGORITHMS, FALLBACKS, SELECTIONS, ControllerParameters, GameController
 from navgame.models.risk import RiskWeights, TrackedSituation
 from navgame.models.strategies import StrategySet
 from navgame.models.units import minutes_to_s, nm_to_m
@@ -64,6 +65,8 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),
     ("selection", 0, "0 = min-deviation (smallest acceptable alteration), 1 = min-risk"),
+    ("fallback", 0, "fallback (b), no strategy acceptable even against course keeping: "
+                    "0 = game solution, 1 = max-dcpa (largest smallest DCPA)"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),
@@ -146,10 +149,14 @@ class GameControllerSlave(NavgameSlave):
             raise ValueError(f"algorithm = {algorithm}: must be 0 (G) or 1 (NG)")
         if selection not in range(len(SELECTIONS)):
             raise ValueError(f"selection = {selection}: must be 0 (min-deviation) or 1 (min-risk)")
+        fallback = int(self.value("fallback"))
+        if fallback not in range(len(FALLBACKS)):
+            raise ValueError(f"fallback = {fallback}: must be 0 (game) or 1 (max-dcpa)")
         strategies = StrategySet(*(real[name] for name, *_ in STRATEGY_PARAMETERS))
         weights = RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"])
         return ControllerParameters(
             algorithm=ALGORITHMS[algorithm], selection=SELECTIONS[selection],
+            fallback=FALLBACKS[fallback],
             strategies=strategies, safe_distance=real["safe_distance"],
             safe_distance_margin=real["safe_distance_margin"],
             safe_time=real["safe_time"], weights=weights,

@@ -35,6 +35,15 @@ fallback level        G (all target strategies assumed)        NG (course keepin
 2 (fallback b)        all own strategies                        all own strategies
 ====================  =======================================  =====================
 
+At level 2 the parameter ``fallback`` decides: ``"game"`` (default, DESIGN.md §4) takes the game
+solution over all strategies; ``"max-dcpa"`` takes the strategy whose smallest DCPA over the
+constraining course-keeping pairs is largest (ties to the smaller alteration,
+:func:`max_dcpa_strategy`). Why the option: eq. (6) weighs DCPA against TCPA and range, so when
+every strategy falls short of D_s the minimax risk can prefer holding a course onto a target whose
+CPA is further away in time; measured on the encounter benchmark (``navgame benchmark``), with
+course-keeping targets G at fallback (b) "game" collided (< 0.1 nm) in 13 % of the runs, most of
+them without altering at all.
+
 The game (G: the LP; NG: eq. 8) is solved on the candidate rows × assumed columns. Selection
 rule ``min-deviation`` takes the candidate with the smallest alteration at level 0 and the game
 solution at levels 1–2; ``min-risk`` always takes the game solution (restricted to the candidates). The game
@@ -58,6 +67,10 @@ from .units import minutes_to_s, nm_to_m, wrap_to_2pi
 
 ALGORITHMS = ("G", "NG")
 SELECTIONS = ("min-deviation", "min-risk")
+#: What fallback (b) (no strategy acceptable even against course-keeping targets) orders:
+#: "game" the game solution over all strategies (DESIGN.md §4, the article's eq. 7/8 read
+#: literally); "max-dcpa" the strategy whose smallest predicted DCPA is largest (safety first).
+FALLBACKS = ("game", "max-dcpa")
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
@@ -239,6 +252,20 @@ def acceptable_strategies(matrix: RiskMatrix, safe_distance: float, decision_hor
     return (~constraining | (dcpa >= required)).all(axis=1)
 
 
+def max_dcpa_strategy(matrix: RiskMatrix, decision_horizon: float) -> int:
+    """Row whose smallest DCPA over its constraining course-keeping pairs is largest.
+
+    A pair constrains when ``0 <= TCPA <= decision_horizon`` (as in
+    :func:`acceptable_strategies`); a row without constraining pairs counts as infinitely safe.
+    Ties (within 1 m) go to the smaller alteration (rows ascend in alteration).
+    """
+    dcpa = matrix.assumed(matrix.dcpa, True)
+    tcpa = matrix.assumed(matrix.tcpa, True)
+    constraining = (tcpa >= 0.0) & (tcpa <= decision_horizon)
+    worst = np.where(constraining, dcpa, np.inf).min(axis=1)
+    return int(np.flatnonzero(worst >= worst.max() - 1.0)[0])
+
+
 def candidate_rows(algorithm: str, acceptable_all: np.ndarray,
                    acceptable_keeping: np.ndarray) -> tuple[np.ndarray, int]:
     """Candidate own strategies and fallback level (0, 1 = fallback a, 2 = fallback b)."""
@@ -260,6 +287,8 @@ class ControllerParameters:
         ``"G"`` (game control, every target strategy assumed) or ``"NG"`` (targets keep course).
     selection
         ``"min-deviation"`` (default) or ``"min-risk"``.
+    fallback
+        What fallback (b) orders: ``"game"`` (default) or ``"max-dcpa"`` (module docstring).
     strategies
         Strategy set (Table 2 set E by default).
     safe_distance, safe_time
@@ -284,6 +313,7 @@ class ControllerParameters:
 
     algorithm: str = "G"
     selection: str = "min-deviation"
+    fallback: str = "game"
     strategies: StrategySet = field(default_factory=lambda: strategy_set("E"))
     safe_distance: float = nm_to_m(1.0)
     safe_distance_margin: float = 0.0
@@ -299,6 +329,8 @@ class ControllerParameters:
             raise ValueError(f"algorithm = {self.algorithm!r} must be one of {ALGORITHMS}")
         if self.selection not in SELECTIONS:
             raise ValueError(f"selection = {self.selection!r} must be one of {SELECTIONS}")
+        if self.fallback not in FALLBACKS:
+            raise ValueError(f"fallback = {self.fallback!r} must be one of {FALLBACKS}")
         for name in ("safe_distance", "safe_time", "decision_period", "decision_horizon"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -392,6 +424,8 @@ def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
     own[rows] = solution.row_strategy
     if params.selection == "min-deviation" and level == 0:
         chosen = int(rows[0])                              # smallest acceptable alteration
+    elif level == 2 and params.fallback == "max-dcpa":
+        chosen = max_dcpa_strategy(matrix, horizon)
     else:
         chosen = pure_strategy(own, candidates)
     column = int(np.argmax(game[chosen]))

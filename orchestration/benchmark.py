@@ -65,6 +65,7 @@ class BenchmarkConfig:
     safe_time_min: float = 6.0
     decision_period_s: float = 60.0
     decision_horizon_min: float = 20.0
+    fallback: str = "game"
     seed: int = 1
     engine: str = "inprocess"
     retries: int = DEFAULT_RETRIES
@@ -76,6 +77,8 @@ class BenchmarkConfig:
             if unknown or not values:
                 raise InvalidInputError(f"{name} {','.join(values) or '(empty)'}: each must be one of "
                                         f"{', '.join(allowed)}")
+        if self.fallback not in ("game", "max-dcpa"):
+            raise InvalidInputError(f"--fallback {self.fallback}: must be game or max-dcpa")
         if self.engine not in ENGINES:
             raise InvalidInputError(f"--engine {self.engine}: must be one of {', '.join(ENGINES)}")
 
@@ -84,7 +87,7 @@ class BenchmarkConfig:
                 "safe_distance_nm": self.safe_distance_nm,
                 "safe_distance_margin_nm": self.safe_distance_margin_nm,
                 "safe_time_min": self.safe_time_min, "decision_period_s": self.decision_period_s,
-                "decision_horizon_min": self.decision_horizon_min}
+                "decision_horizon_min": self.decision_horizon_min, "fallback": self.fallback}
 
 
 @dataclass(frozen=True)

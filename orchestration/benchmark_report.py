@@ -275,7 +275,7 @@ def write_report(out: Path, records, meta: dict) -> Path:
         f"Own ship control for every run: strategy set {config['strategy_set']}, D_s "
         f"{config['safe_distance_nm']} nm (+{config['safe_distance_margin_nm']} nm margin on predicted "
         f"CPAs), T_s {config['safe_time_min']} min, t_s {config['decision_period_s']} s, decision horizon "
-        f"{config['decision_horizon_min']} min. A collision is a closest approach below 0.1 nm; a "
+        f"{config['decision_horizon_min']} min, fallback (b) `{config.get('fallback', 'game')}`. A collision is a closest approach below 0.1 nm; a "
         "D_s violation a target passed closer than D_s. Final deviation is the own ship's cross-track "
         "distance from its initial course line at the end. The ships keep their speed (the "
         "controllers alter course only), so the path length is the same for every run of a "

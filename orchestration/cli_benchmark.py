@@ -39,6 +39,9 @@ def register(subparsers) -> None:
                    help="worker processes of the local cluster (1 thread each; default 2)")
     p.add_argument("--engine", choices=["inprocess", "fmu"], default="inprocess",
                    help="co-simulation engine of the runs (same results; default inprocess)")
+    p.add_argument("--fallback", choices=["game", "max-dcpa"], default="game",
+                   help="the own ship's fallback (b) when no strategy is acceptable even against "
+                        "course-keeping targets: the game solution (DESIGN.md) or max-dcpa")
     p.add_argument("--seed", type=int, default=1, help="base seed of the random behaviour (default 1)")
     p.add_argument("--retries", type=int, default=2, help="retries of a task that raised")
     p.add_argument("--no-progress", action="store_true")
@@ -69,7 +72,7 @@ def cmd_benchmark(args) -> int:
         raise InvalidInputError(f"--retries {args.retries}: must be >= 0")
     config = BenchmarkConfig(algorithms=tuple(dict.fromkeys(a.upper() for a in args.algorithms)),
                              behaviours=tuple(dict.fromkeys(args.behaviours)), engine=args.engine,
-                             seed=args.seed, retries=args.retries)
+                             seed=args.seed, retries=args.retries, fallback=args.fallback)
     situations = selected_situations(args.situation_set, args.families)
     result = run_benchmark(situations, args.out, config, scheduler=args.scheduler,
                            workers=args.workers, label=args.situation_set,

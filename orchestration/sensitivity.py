@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from navgame.models.game import ALGORITHMS, SELECTIONS, ControllerParameters
+from navgame.models.game import ALGORITHMS, FALLBACKS, SELECTIONS, ControllerParameters
 from navgame.models.kinematics import position_from_range_bearing
 from navgame.models.risk import RiskWeights, TrackedSituation
 from navgame.models.sensitivity import COMPONENTS, StateError, max_true_risk, sensitivity, static_sensitivity
@@ -266,6 +266,7 @@ def controller_model_parameters(scenario: Scenario) -> ControllerParameters:
     p = controller_parameters(scenario)
     return ControllerParameters(
         algorithm=ALGORITHMS[p["algorithm"]], selection=SELECTIONS[p["selection"]],
+        fallback=FALLBACKS[p["fallback"]],
         strategies=StrategySet(p["own_max_alteration"], p["own_alteration_step"],
                                p["target_max_alteration"], p["target_alteration_step"],
                                scenario.control.strategy_set or "custom"),

@@ -158,6 +158,7 @@ def controller_parameters(scenario: Scenario) -> dict:
     return {
         "algorithm": 0 if c.algorithm == "G" else 1,
         "selection": 0 if c.selection == "min-deviation" else 1,
+        "fallback": 0 if c.fallback == "game" else 1,
         "own_max_alteration": deg_to_rad(own_max),
         "own_alteration_step": deg_to_rad(own_step),
         "target_max_alteration": deg_to_rad(target_max),

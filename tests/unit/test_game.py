@@ -383,3 +383,39 @@ def test_margin_does_not_apply_to_a_receding_target_already_past():
     decision = decide(situation, ControllerParameters(algorithm="NG", strategies=strategy_set("D"),
                                                       safe_distance_margin=nm_to_m(0.05)))
     assert decision.acceptable and decision.course_alteration == 0.0
+
+
+# -- fallback (b): the game solution or max-dcpa ---------------------------------------------------
+OWN_COURSE_0134 = math.radians(269.0)
+
+
+def _trafficgen_0134():
+    """The start of tg_crossing_give_way_0134 (own ship 15.8 kn on 269 deg; a 22 kn target
+    3.96 nm off on true bearing 3.15 deg, course 227.81 deg, DCPA 0.08 nm, TCPA 16.4 min): no
+    starboard alteration (set E: 0-60 deg) reaches D_s."""
+    b = math.radians(3.1493)
+    r = nm_to_m(3.9634)
+    return TrackedSituation(0.0, 0.0, knots_to_mps(15.8), OWN_COURSE_0134, np.array([r * math.cos(b)]),
+                            np.array([r * math.sin(b)]), np.array([knots_to_mps(22.0)]),
+                            np.array([math.radians(227.81)]))
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_max_dcpa_fallback_takes_the_strategy_with_the_largest_smallest_dcpa(algorithm):
+    sit = _trafficgen_0134()
+    kw = dict(algorithm=algorithm, strategies=strategy_set("E"), reference_course=OWN_COURSE_0134,
+              safe_distance_margin=nm_to_m(0.05))
+    game = decide(sit, _params(**kw))
+    safe = decide(sit, _params(fallback="max-dcpa", **kw))
+    assert game.fallback_level == safe.fallback_level == 2
+    matrix = risk_matrix(sit, strategy_set("E"), OWN_COURSE_0134, DS, 360.0, RiskWeights())
+    dcpa = matrix.assumed(matrix.dcpa, True).min(axis=1)
+    assert dcpa[safe.strategy_index] == pytest.approx(dcpa.max(), abs=1.0)
+    # the game solution holds (nearly) the course onto the target; max-dcpa turns away
+    assert dcpa[safe.strategy_index] > dcpa[game.strategy_index] + 100.0
+    assert safe.course_alteration > game.course_alteration
+
+
+def test_fallback_is_validated():
+    with pytest.raises(ValueError, match="fallback"):
+        ControllerParameters(fallback="pray")
