@@ -65,8 +65,8 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),
     ("selection", 0, "0 = min-deviation (smallest acceptable alteration), 1 = min-risk"),
-    ("fallback", 0, "fallback (b), no strategy acceptable even against course keeping: "
-                    "0 = game solution, 1 = max-dcpa (largest smallest DCPA)"),
+    ("fallback", 1, "fallback (b), no strategy acceptable even against course keeping: "
+                    "0 = game solution, 1 = max-dcpa (largest smallest DCPA, default)"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),

@@ -35,14 +35,16 @@ fallback level        G (all target strategies assumed)        NG (course keepin
 2 (fallback b)        all own strategies                        all own strategies
 ====================  =======================================  =====================
 
-At level 2 the parameter ``fallback`` decides: ``"game"`` (default, DESIGN.md §4) takes the game
-solution over all strategies; ``"max-dcpa"`` takes the strategy whose smallest DCPA over the
-constraining course-keeping pairs is largest (ties to the smaller alteration,
-:func:`max_dcpa_strategy`). Why the option: eq. (6) weighs DCPA against TCPA and range, so when
-every strategy falls short of D_s the minimax risk can prefer holding a course onto a target whose
-CPA is further away in time; measured on the encounter benchmark (``navgame benchmark``), with
-course-keeping targets G at fallback (b) "game" collided (< 0.1 nm) in 13 % of the runs, most of
-them without altering at all.
+At level 2 the parameter ``fallback`` decides: ``"max-dcpa"`` (default) takes the strategy whose
+smallest DCPA over the constraining course-keeping pairs is largest (ties to the smaller
+alteration, :func:`max_dcpa_strategy`); ``"game"`` (DESIGN.md §4's fallback (b)) takes the game
+solution over all strategies. Why the default departs from DESIGN.md: eq. (6) weighs DCPA against
+TCPA and range, so when every strategy falls short of D_s the minimax risk can prefer holding a
+course onto a target whose CPA is further away in time. Measured on the encounter benchmark
+(``navgame benchmark``, 406 situations, BENCHMARK.md): with course-keeping targets and "game", G
+collided (< 0.1 nm) in 9.7 % of the situations that start clear of D_s, most of them without
+altering at all; with "max-dcpa" in none. The article reproduction (Table 1) keeps "game", the
+reading its committed results were made with.
 
 The game (G: the LP; NG: eq. 8) is solved on the candidate rows × assumed columns. Selection
 rule ``min-deviation`` takes the candidate with the smallest alteration at level 0 and the game
@@ -68,8 +70,8 @@ from .units import minutes_to_s, nm_to_m, wrap_to_2pi
 ALGORITHMS = ("G", "NG")
 SELECTIONS = ("min-deviation", "min-risk")
 #: What fallback (b) (no strategy acceptable even against course-keeping targets) orders:
-#: "game" the game solution over all strategies (DESIGN.md §4, the article's eq. 7/8 read
-#: literally); "max-dcpa" the strategy whose smallest predicted DCPA is largest (safety first).
+#: "max-dcpa" (default) the strategy whose smallest predicted DCPA is largest (safety first);
+#: "game" the game solution over all strategies (DESIGN.md §4, eq. 7/8 read literally).
 FALLBACKS = ("game", "max-dcpa")
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
@@ -288,7 +290,7 @@ class ControllerParameters:
     selection
         ``"min-deviation"`` (default) or ``"min-risk"``.
     fallback
-        What fallback (b) orders: ``"game"`` (default) or ``"max-dcpa"`` (module docstring).
+        What fallback (b) orders: ``"max-dcpa"`` (default) or ``"game"`` (module docstring).
     strategies
         Strategy set (Table 2 set E by default).
     safe_distance, safe_time
@@ -313,7 +315,7 @@ class ControllerParameters:
 
     algorithm: str = "G"
     selection: str = "min-deviation"
-    fallback: str = "game"
+    fallback: str = "max-dcpa"
     strategies: StrategySet = field(default_factory=lambda: strategy_set("E"))
     safe_distance: float = nm_to_m(1.0)
     safe_distance_margin: float = 0.0

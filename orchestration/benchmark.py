@@ -65,7 +65,7 @@ class BenchmarkConfig:
     safe_time_min: float = 6.0
     decision_period_s: float = 60.0
     decision_horizon_min: float = 20.0
-    fallback: str = "game"
+    fallback: str = "max-dcpa"
     seed: int = 1
     engine: str = "inprocess"
     retries: int = DEFAULT_RETRIES
@@ -179,6 +179,7 @@ def execute_run(spec: RunSpec, runs_dir: str, fingerprint: str, engine: str) -> 
     recording, wall = simulate(scenario, RunOptions(engine=engine, progress=False), label=spec.run_id)
     summary = summarise(scenario, spec.run_id, recording, engine, wall)
     record = {"format": RUN_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint,
+              "code": code_fingerprint(RUN_CODE),
               "situation": spec.situation, "family": spec.family, "algorithm": spec.algorithm,
               "behaviour": spec.behaviour, "targets": len(scenario.targets),
               **{key: summary[key] for key in ("complete", "error", "min_distance_nm",
@@ -212,6 +213,19 @@ def run_fingerprint(spec: RunSpec, engine: str, code: str) -> str:
     text = json.dumps({"format": RUN_FORMAT, "scenario": spec.scenario, "engine": engine},
                       sort_keys=True)
     return hashlib.sha256(f"{text}:{code}".encode()).hexdigest()[:16]
+
+
+def recorded_runs(runs_dir: Path, expected: dict[str, str]) -> dict[str, dict]:
+    """Every readable run file of this format for the expected run ids, whatever its fingerprint."""
+    found = {}
+    for run_id in expected:
+        try:
+            record = json.loads((runs_dir / f"{run_id}.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(record, dict) and record.get("format") == RUN_FORMAT and record.get("run_id") == run_id:
+            found[run_id] = record
+    return found
 
 
 def reusable_runs(runs_dir: Path, expected: dict[str, str]) -> dict[str, dict]:
@@ -248,8 +262,12 @@ def _progress(total: int, initial: int, enabled: bool):
 
 def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = None, *,
                   scheduler: str | None = None, workers: int = 2, progress: bool = True,
-                  label: str = "full") -> BenchmarkResult:
-    """Run (or finish) the benchmark of ``situations`` into ``out`` and write the report."""
+                  label: str = "full", report_only: bool = False) -> BenchmarkResult:
+    """Run (or finish) the benchmark of ``situations`` into ``out`` and write the report.
+
+    ``report_only`` runs nothing: the report is rebuilt from the run files in ``out/runs``
+    whatever code made them (their code fingerprints are listed in ``benchmark.json``).
+    """
     start = time.perf_counter()
     config = config or BenchmarkConfig()
     if not situations:
@@ -260,11 +278,19 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
     code = code_fingerprint(RUN_CODE)
     expected = {s.run_id: run_fingerprint(s, config.engine, code) for s in specs}
     runs_dir = out / "runs"
-    runs_dir.mkdir(parents=True, exist_ok=True)
-    records = reusable_runs(runs_dir, expected)
+    if report_only:
+        if not runs_dir.is_dir():
+            raise InvalidInputError(f"--out {out}: holds no benchmark runs to report on")
+        records = recorded_runs(runs_dir, expected)
+    else:
+        runs_dir.mkdir(parents=True, exist_ok=True)
+        records = reusable_runs(runs_dir, expected)
     reused = len(records)
     pending = [s for s in specs if s.run_id not in records]
     failures: dict[str, str] = {}
+    if pending and report_only:
+        failures.update({s.run_id: "no run file (--report-only runs nothing)" for s in pending})
+        pending = []
     if pending:
         if config.engine == "fmu" and scheduler is None:
             from navgame.fmus.builder import DEFAULT_MAX_TARGETS
@@ -294,9 +320,12 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
     meta = {"label": label, "situations": len(situations), "runs": len(specs),
             "executed": len(pending), "reused": reused, "failures": failures,
             "workers": None if scheduler else workers, "scheduler": scheduler,
-            "config": asdict(config), "code": code,
+            "config": asdict(config), "code": code, "report_only": report_only,
+            "run_codes": sorted({str(r.get("code")) for r in ordered}),
             "wall_time_s": round(wall, 2),
-            "families": sorted({s.family for s in situations})}
+            "families": sorted({s.family for s in situations}),
+            "initial_min_range_nm": {s.name: min(t["distance_nm"] for t in s.data["targets"])
+                                     for s in situations}}
     from .benchmark_report import write_report
     write_report(out, ordered, meta)
     atomic_write_text(out / "benchmark.json", json.dumps(meta, indent=2) + "\n")

@@ -41,15 +41,23 @@ def _mean(values) -> float:
     return float(np.mean(values)) if values else math.nan
 
 
-def aggregate(records, behaviour: str, algorithm: str) -> dict:
-    """The aggregate metrics of one (behaviour, algorithm) cell."""
+def aggregate(records, behaviour: str, algorithm: str, clear_start: set | None = None) -> dict:
+    """The aggregate metrics of one (behaviour, algorithm) cell.
+
+    ``clear_start``: the situations whose targets all start at least D_s away; the rates over
+    them leave out the situations whose D_s violation is there at t = 0 (some trafficgen ones).
+    """
     cell = [r for r in records if r["behaviour"] == behaviour and r["algorithm"] == algorithm]
     done = _complete(cell)
+    clear = [r for r in done if clear_start is None or r["situation"] in clear_start]
     mins = np.array([r["min_distance_nm"] for r in done], float)
     result = {
         "behaviour": behaviour, "algorithm": algorithm, "runs": len(cell), "complete": len(done),
         "collision_rate": _rate(r["collision"] for r in done),
         "violation_rate": _rate(r["ds_violations"] > 0 for r in done),
+        "clear_start_runs": len(clear),
+        "violation_rate_clear_start": _rate(r["ds_violations"] > 0 for r in clear),
+        "collision_rate_clear_start": _rate(r["collision"] for r in clear),
         "violations_per_run": _mean(r["ds_violations"] for r in done),
         "min_distance_mean_nm": float(mins.mean()) if mins.size else math.nan,
         "min_distance_p05_nm": float(np.percentile(mins, 5)) if mins.size else math.nan,
@@ -71,8 +79,8 @@ def aggregate(records, behaviour: str, algorithm: str) -> dict:
     return result
 
 
-def aggregate_table(records, behaviours, algorithms) -> list[dict]:
-    return [aggregate(records, b, a) for b in behaviours for a in algorithms]
+def aggregate_table(records, behaviours, algorithms, clear_start: set | None = None) -> list[dict]:
+    return [aggregate(records, b, a, clear_start) for b in behaviours for a in algorithms]
 
 
 def paired(records, behaviour: str) -> dict:
@@ -123,8 +131,11 @@ def findings(table: list[dict], pairs: dict[str, dict]) -> list[str]:
         verdict = ("G is safer" if dv < 0 else "G is less safe" if dv > 0
                    else "G and NG are equally safe by this measure")
         text = (f"**{behaviour}**: {verdict}: D_s violated in {_pct(g['violation_rate'])} of G runs "
-                f"against {_pct(ng['violation_rate'])} of NG runs; collisions (< 0.1 nm) "
-                f"{_pct(g['collision_rate'])} against {_pct(ng['collision_rate'])}; mean minimum "
+                f"against {_pct(ng['violation_rate'])} of NG runs ({_pct(g['violation_rate_clear_start'])} "
+                f"against {_pct(ng['violation_rate_clear_start'])} of the {g['clear_start_runs']} situations "
+                f"that start clear of D_s); collisions (< 0.1 nm) "
+                f"{_pct(g['collision_rate'])} against {_pct(ng['collision_rate'])} "
+                f"({_pct(g['collision_rate_clear_start'])} against {_pct(ng['collision_rate_clear_start'])}); mean minimum "
                 f"distance {_num(g['min_distance_mean_nm'])} nm against {_num(ng['min_distance_mean_nm'])} nm "
                 f"(5th percentile {_num(g['min_distance_p05_nm'])} against {_num(ng['min_distance_p05_nm'])}).")
         if p.get("pairs"):
@@ -223,15 +234,16 @@ def write_figures(out: Path, records, table, behaviours, algorithms) -> list[Pat
 
 # -- the report ------------------------------------------------------------------------------------
 def _markdown_table(table) -> list[str]:
-    lines = ["| behaviour | algorithm | runs | D_s violated | collisions | min dist. mean / p5 / min (nm) | "
+    lines = ["| behaviour | algorithm | runs | D_s violated (clear start) | collisions (clear start) | min dist. mean / p5 / min (nm) | "
              "final dev. (nm) | path (nm) | time lost (min) | COLREG compliant | "
              + " | ".join(label for _, label in CHECKS) + " |",
              "|" + "---|" * (10 + len(CHECKS))]
     for c in table:
         checks = " | ".join(f"{_pct(c[f'{key}_rate'])} of {c[f'{key}_applicable']}" for key, _ in CHECKS)
         lines.append(
-            f"| {c['behaviour']} | {c['algorithm']} | {c['complete']}/{c['runs']} | {_pct(c['violation_rate'])} | "
-            f"{_pct(c['collision_rate'])} | {_num(c['min_distance_mean_nm'])} / {_num(c['min_distance_p05_nm'])} / "
+            f"| {c['behaviour']} | {c['algorithm']} | {c['complete']}/{c['runs']} | {_pct(c['violation_rate'])} "
+            f"({_pct(c['violation_rate_clear_start'])}) | {_pct(c['collision_rate'])} "
+            f"({_pct(c['collision_rate_clear_start'])}) | {_num(c['min_distance_mean_nm'])} / {_num(c['min_distance_p05_nm'])} / "
             f"{_num(c['min_distance_min_nm'])} | {_num(c['final_deviation_mean_nm'])} | "
             f"{_num(c['path_length_mean_nm'], 1)} | {_num(c['time_lost_mean_s'] / 60.0, 1)} | "
             f"{_pct(c['colregs_compliance_rate'])} of {c['colregs_assessed']} | {checks} |")
@@ -260,7 +272,10 @@ def write_report(out: Path, records, meta: dict) -> Path:
     config = meta["config"]
     behaviours = [b for b in config["behaviours"]]
     algorithms = [a for a in config["algorithms"]]
-    table = aggregate_table(records, behaviours, algorithms)
+    starts = meta.get("initial_min_range_nm")
+    safe = config.get("safe_distance_nm", 1.0)
+    clear_start = None if starts is None else {name for name, d in starts.items() if d >= safe}
+    table = aggregate_table(records, behaviours, algorithms, clear_start)
     pairs = {b: paired(records, b) for b in behaviours}
     atomic_write_text(out / "table.csv", table_csv(table))
     atomic_write_text(out / "runs.csv", runs_csv(records))
@@ -271,7 +286,10 @@ def write_report(out: Path, records, meta: dict) -> Path:
         f"({', '.join(meta['families'])}) × {len(algorithms)} algorithms × {len(behaviours)} target "
         f"behaviours = {meta['runs']} runs ({meta['executed']} run now, {meta['reused']} reused, "
         f"{len(meta['failures'])} failed or incomplete) in {meta['wall_time_s']:.0f} s "
-        f"({meta['workers'] or 'scheduler'} Dask workers, {config['engine']} engine).", "",
+        f"({meta['workers'] or 'scheduler'} Dask workers, {config['engine']} engine"
+        + (", report rebuilt from the run files" if meta.get("report_only") else "")
+        + (f"; runs made by navgame code {', '.join(meta['run_codes'])}" if meta.get("run_codes")
+           and meta["run_codes"] != ["None"] else "") + ").", "",
         f"Own ship control for every run: strategy set {config['strategy_set']}, D_s "
         f"{config['safe_distance_nm']} nm (+{config['safe_distance_margin_nm']} nm margin on predicted "
         f"CPAs), T_s {config['safe_time_min']} min, t_s {config['decision_period_s']} s, decision horizon "
@@ -285,6 +303,9 @@ def write_report(out: Path, records, meta: dict) -> Path:
         "## What the numbers show", ""]
     lines += [f"- {text}" for text in findings(table, pairs)] or ["- (no complete runs)"]
     lines += ["", "## Per behaviour and algorithm", ""] + _markdown_table(table)
+    if clear_start is not None:
+        lines += ["", f"In parentheses: over the {len(clear_start)} of {len(starts)} situations whose "
+                  "targets all start at least D_s away (the others violate D_s at t = 0)."]
     lines += ["", "COLREG checks are of the own ship towards each target whose encounter was assessed "
               "(risk of collision within the assessment range; `navgame.models.colregs.assess_colregs`): "
               "rate passed of applicable.", "",

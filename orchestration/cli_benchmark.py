@@ -39,11 +39,14 @@ def register(subparsers) -> None:
                    help="worker processes of the local cluster (1 thread each; default 2)")
     p.add_argument("--engine", choices=["inprocess", "fmu"], default="inprocess",
                    help="co-simulation engine of the runs (same results; default inprocess)")
-    p.add_argument("--fallback", choices=["game", "max-dcpa"], default="game",
+    p.add_argument("--fallback", choices=["game", "max-dcpa"], default="max-dcpa",
                    help="the own ship's fallback (b) when no strategy is acceptable even against "
-                        "course-keeping targets: the game solution (DESIGN.md) or max-dcpa")
+                        "course-keeping targets: max-dcpa (default) or the game solution (DESIGN.md)")
     p.add_argument("--seed", type=int, default=1, help="base seed of the random behaviour (default 1)")
     p.add_argument("--retries", type=int, default=2, help="retries of a task that raised")
+    p.add_argument("--report-only", action="store_true",
+                   help="run nothing: rebuild BENCHMARK.md, the tables and figures from the run "
+                        "files in --out (also when the navgame code changed since)")
     p.add_argument("--no-progress", action="store_true")
     p.set_defaults(handler=cmd_benchmark)
 
@@ -76,6 +79,7 @@ def cmd_benchmark(args) -> int:
     situations = selected_situations(args.situation_set, args.families)
     result = run_benchmark(situations, args.out, config, scheduler=args.scheduler,
                            workers=args.workers, label=args.situation_set,
+                           report_only=args.report_only,
                            progress=not args.no_progress and sys.stderr.isatty())
     print(f"{result.runs_total} runs ({result.runs_reused} reused, {result.runs_executed} run now) "
           f"in {result.wall_time_s:.1f} s; results in {args.out}: BENCHMARK.md, table.csv, "

@@ -141,8 +141,8 @@ class Control(_Strict):
     target_max_deg: Optional[Annotated[float, Field(ge=0.0, le=180.0)]] = None
     target_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
     selection: Literal["min-deviation", "min-risk"] = "min-deviation"
-    #: fallback (b): "game" (DESIGN.md §4) or "max-dcpa" (safety first), navgame.models.game
-    fallback: Literal["game", "max-dcpa"] = "game"
+    #: fallback (b): "max-dcpa" (safety first, default) or "game" (DESIGN.md §4), navgame.models.game
+    fallback: Literal["game", "max-dcpa"] = "max-dcpa"
     safe_distance_nm: Annotated[float, Field(gt=0.0, le=20.0)] = 1.0
     safe_distance_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.0
     safe_time_min: Annotated[float, Field(gt=0.0, le=240.0)] = 6.0

@@ -237,7 +237,7 @@ def test_fallback_a_stays_safe_against_course_keeping_targets():
 @pytest.mark.parametrize("algorithm", ["G", "NG"])
 def test_fallback_b_when_already_inside_the_safe_distance(algorithm):
     # 0.5 nm ahead on a reciprocal course: no alteration passes at D_s = 1 nm any more.
-    d = decide(_situation([(12, 180, 0.5, 0)]), _params(algorithm=algorithm))
+    d = decide(_situation([(12, 180, 0.5, 0)]), _params(algorithm=algorithm, fallback="game"))
     assert (d.fallback_level, d.acceptable) == (2, False)
     assert d.candidates.all() and d.strategy_index == pure_strategy(d.own_strategy, d.candidates)
 
@@ -405,7 +405,7 @@ def test_max_dcpa_fallback_takes_the_strategy_with_the_largest_smallest_dcpa(alg
     sit = _trafficgen_0134()
     kw = dict(algorithm=algorithm, strategies=strategy_set("E"), reference_course=OWN_COURSE_0134,
               safe_distance_margin=nm_to_m(0.05))
-    game = decide(sit, _params(**kw))
+    game = decide(sit, _params(fallback="game", **kw))
     safe = decide(sit, _params(fallback="max-dcpa", **kw))
     assert game.fallback_level == safe.fallback_level == 2
     matrix = risk_matrix(sit, strategy_set("E"), OWN_COURSE_0134, DS, 360.0, RiskWeights())
