@@ -36,7 +36,7 @@ from navgame.models.behaviour import BEHAVIOURS
 from navgame.models.colregs import assess_colregs, path_length, time_lost
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
 
-from .dask_sweep import DEFAULT_RETRIES, Task, dask_client, run_tasks
+from .dask_sweep import DEFAULT_RETRIES, Task, run_recorded_tasks
 from .errors import InvalidInputError
 from .results import atomic_write_text, summarise
 from .scenario import scenario_from_dict
@@ -299,18 +299,11 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
             ensure_fmus(DEFAULT_MAX_TARGETS)
         tasks = [Task(f"navgame-benchmark-{expected[s.run_id]}-{s.run_id}", execute_run,
                       (s, str(runs_dir.resolve()), expected[s.run_id], config.engine)) for s in pending]
-        by_key = {task.key: spec for task, spec in zip(tasks, pending)}
         update, close = _progress(len(specs), reused, progress)
         try:
-            with dask_client(scheduler, workers) as client:
-                for outcome in run_tasks(client, tasks, config.retries, update):
-                    spec = by_key[outcome.key]
-                    if outcome.ok:
-                        if not (runs_dir / f"{spec.run_id}.json").exists():   # not a shared disk
-                            write_run_file(runs_dir, outcome.result)
-                        records[spec.run_id] = outcome.result
-                    else:
-                        failures[spec.run_id] = f"{type(outcome.error).__name__}: {outcome.error}"
+            run_recorded_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)},
+                               runs_dir, write_run_file, scheduler, workers, config.retries, update,
+                               records, failures)
         finally:
             close()
     failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()

@@ -150,6 +150,15 @@ def cmd_experiment(args) -> int:
     return EXIT_OK
 
 
+def failed_runs_status(failures: dict[str, str]) -> int:
+    """Exit status of a sweep: 0, or 3 after listing the failed runs on stderr."""
+    if not failures:
+        return EXIT_OK
+    print("navgame: failed runs: " + ", ".join(f"{k} ({v})" for k, v in sorted(failures.items())),
+          file=sys.stderr)
+    return EXIT_SIMULATION_FAILURE
+
+
 COMMANDS = {"build-fmus": cmd_build_fmus, "run": cmd_run, "experiment": cmd_experiment}
 #: Modules that add further subcommands: each has ``register(subparsers)``, which adds its
 #: parser(s) with ``set_defaults(handler=function(args) -> exit status)``.

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import sys
 
-from .cli import _positive_int
-from .errors import EXIT_OK, EXIT_SIMULATION_FAILURE, InvalidInputError
+from .cli import _positive_int, failed_runs_status
+from .errors import InvalidInputError
 
 SETS = ("full", "standard", "trafficgen", "reduced")
 
@@ -84,8 +84,4 @@ def cmd_benchmark(args) -> int:
     print(f"{result.runs_total} runs ({result.runs_reused} reused, {result.runs_executed} run now) "
           f"in {result.wall_time_s:.1f} s; results in {args.out}: BENCHMARK.md, table.csv, "
           f"runs.csv, figures, runs/")
-    if result.failures:
-        print("navgame: failed runs: " + ", ".join(f"{k} ({v})" for k, v in sorted(result.failures.items())),
-              file=sys.stderr)
-        return EXIT_SIMULATION_FAILURE
-    return EXIT_OK
+    return failed_runs_status(result.failures)

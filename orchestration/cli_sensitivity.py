@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import sys
 
-from .cli import _positive_int
-from .errors import EXIT_OK, EXIT_SIMULATION_FAILURE
+from .cli import _positive_int, failed_runs_status
+
 
 
 def _components(text: str) -> tuple[str, ...]:
@@ -56,8 +56,4 @@ def cmd_sensitivity(args) -> int:
     print(f"{len(result.rows)} points, {result.runs_total} runs ({result.runs_reused} reused, "
           f"{result.runs_executed} run now) in {result.wall_time_s:.1f} s; results in {args.out}: "
           f"sensitivity.csv, figure_9..12.png, REPRODUCTION_sensitivity.md, runs/")
-    if result.failures:
-        print("navgame: failed runs: " + ", ".join(f"{k} ({v})" for k, v in sorted(result.failures.items())),
-              file=sys.stderr)
-        return EXIT_SIMULATION_FAILURE
-    return EXIT_OK
+    return failed_runs_status(result.failures)

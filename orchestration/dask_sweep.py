@@ -72,6 +72,26 @@ def dask_client(scheduler: str | None = None, workers: int = 2) -> Iterator[Any]
         yield client
 
 
+def run_recorded_tasks(tasks: list[Task], run_ids: dict[str, str], runs_dir, write_run_file,
+                       scheduler: str | None, workers: int, retries: int, progress,
+                       records: dict, failures: dict) -> None:
+    """Run ``tasks`` whose results are run records (each task writes ``runs_dir/<run id>.json``).
+
+    ``run_ids`` maps task key -> run id. A finished task's record goes into ``records``; when its
+    file is not there (the worker's disk is not this one) ``write_run_file(runs_dir, record)``
+    writes it here. A failed task's error goes into ``failures``.
+    """
+    with dask_client(scheduler, workers) as client:
+        for outcome in run_tasks(client, tasks, retries, progress):
+            run_id = run_ids[outcome.key]
+            if outcome.ok:
+                if not (runs_dir / f"{run_id}.json").exists():
+                    write_run_file(runs_dir, outcome.result)
+                records[run_id] = outcome.result
+            else:
+                failures[run_id] = f"{type(outcome.error).__name__}: {outcome.error}"
+
+
 def run_tasks(client, tasks: list[Task], retries: int = DEFAULT_RETRIES,
               progress: Callable[[Outcome], None] | None = None) -> list[Outcome]:
     """Submit ``tasks`` and return their outcomes in completion order.

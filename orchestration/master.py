@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .components import BOOLEAN, INTEGER, REAL, VALUE_TYPES, ModelInterface
+from .components import VALUE_TYPES, ModelInterface
 from .errors import InvalidInputError, NavgameError, SimulationError
 from .system import SystemDescription
 

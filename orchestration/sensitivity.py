@@ -51,7 +51,7 @@ from navgame.models.sensitivity import COMPONENTS, StateError, max_true_risk, se
 from navgame.models.strategies import StrategySet
 from navgame.models.units import deg_to_rad, knots_to_mps, minutes_to_s, nm_to_m
 
-from .dask_sweep import DEFAULT_RETRIES, Task, dask_client, run_tasks
+from .dask_sweep import DEFAULT_RETRIES, Task, run_recorded_tasks
 from .errors import InvalidInputError
 from .experiment import SETS, STRATEGY_COUNT
 from .results import atomic_write_text, summarise
@@ -459,16 +459,9 @@ def _execute(pending: list[RunSpec], runs_dir: Path, sweep_fingerprint: str,
     tasks = [Task(f"navgame-sensitivity-{sweep_fingerprint}-{spec.run_id}", execute_run,
                   (spec, str(runs_dir.resolve()), sweep_fingerprint, config.engine))
              for spec in pending]
-    by_key = {task.key: spec for task, spec in zip(tasks, pending)}
-    with dask_client(scheduler, workers) as client:
-        for outcome in run_tasks(client, tasks, config.retries, progress):
-            spec = by_key[outcome.key]
-            if outcome.ok:
-                if not (runs_dir / f"{spec.run_id}.json").exists():   # not a shared disk
-                    write_run_file(runs_dir, outcome.result)
-                records[spec.run_id] = outcome.result
-            else:
-                failures[spec.run_id] = f"{type(outcome.error).__name__}: {outcome.error}"
+    run_recorded_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)},
+                       runs_dir, write_run_file, scheduler, workers, config.retries, progress,
+                       records, failures)
 
 
 def run_sensitivity(scenario_path: str | Path, out: str | Path, config: SweepConfig | None = None,

@@ -290,7 +290,7 @@ def write_figures(out: Path, rows) -> list[Path]:
 # -- markdown ------------------------------------------------------------------------------------
 def _table(rows, key: str) -> list[str]:
     counts = strategy_counts(rows)
-    lines = [f"| component | delta | " + " | ".join(f"n = {n}" for n in counts) + " |",
+    lines = ["| component | delta | " + " | ".join(f"n = {n}" for n in counts) + " |",
              "|---|---|" + "---|" * len(counts)]
     for component in [c for c in SYMBOLS if any(r["component"] == c for r in rows)]:
         deltas = sorted({r["delta"] for r in rows if r["component"] == component})

@@ -36,6 +36,7 @@ case being run, so a crash can be reproduced from it. The JSON report holds the 
 from __future__ import annotations
 
 import argparse
+import os
 import ctypes
 import faulthandler
 import json
@@ -524,4 +525,11 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    # Leave without interpreter finalisation, as navgame's CLI does (orchestration/cli.py:
+    # run_cli): pythonfmu 0.7 can abort there after its FMUs were freed ("corrupted double-linked
+    # list", status -6; pythonfmu issues #228/#229), seen once here after all 400 TargetBehaviour
+    # cases had passed and the report was written. Every FMI call of every case ran before this.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
