@@ -34,6 +34,7 @@ import numpy as np
 
 from navgame.models.behaviour import BEHAVIOURS
 from navgame.models.colregs import assess_colregs, path_length, time_lost
+from navgame.models.game import FALLBACKS
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
 
 from .dask_sweep import DEFAULT_RETRIES, Task, run_recorded_tasks
@@ -77,8 +78,8 @@ class BenchmarkConfig:
             if unknown or not values:
                 raise InvalidInputError(f"{name} {','.join(values) or '(empty)'}: each must be one of "
                                         f"{', '.join(allowed)}")
-        if self.fallback not in ("game", "max-dcpa"):
-            raise InvalidInputError(f"--fallback {self.fallback}: must be game or max-dcpa")
+        if self.fallback not in FALLBACKS:
+            raise InvalidInputError(f"--fallback {self.fallback}: must be one of {', '.join(FALLBACKS)}")
         if self.engine not in ENGINES:
             raise InvalidInputError(f"--engine {self.engine}: must be one of {', '.join(ENGINES)}")
 
@@ -172,14 +173,14 @@ def run_metrics(scenario, recording) -> dict:
     }
 
 
-def execute_run(spec: RunSpec, runs_dir: str, fingerprint: str, engine: str) -> dict:
+def execute_run(spec: RunSpec, runs_dir: str, fingerprint: str, engine: str, code: str) -> dict:
     """Task body (runs on a Dask worker): simulate, measure, write the run file."""
     from .run import RunOptions, simulate
     scenario = scenario_from_dict(spec.scenario, f"benchmark run {spec.run_id}")
     recording, wall = simulate(scenario, RunOptions(engine=engine, progress=False), label=spec.run_id)
     summary = summarise(scenario, spec.run_id, recording, engine, wall)
     record = {"format": RUN_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint,
-              "code": code_fingerprint(RUN_CODE),
+              "code": code,
               "situation": spec.situation, "family": spec.family, "algorithm": spec.algorithm,
               "behaviour": spec.behaviour, "targets": len(scenario.targets),
               **{key: summary[key] for key in ("complete", "error", "min_distance_nm",
@@ -298,7 +299,8 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
             from .fmu_cache import ensure_fmus
             ensure_fmus(DEFAULT_MAX_TARGETS)
         tasks = [Task(f"navgame-benchmark-{expected[s.run_id]}-{s.run_id}", execute_run,
-                      (s, str(runs_dir.resolve()), expected[s.run_id], config.engine)) for s in pending]
+                      (s, str(runs_dir.resolve()), expected[s.run_id], config.engine, code))
+                 for s in pending]
         update, close = _progress(len(specs), reused, progress)
         try:
             run_recorded_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)},

@@ -16,6 +16,23 @@ from .errors import EXIT_INVALID_INPUT, EXIT_OK, EXIT_SIMULATION_FAILURE, Invali
 SIGNAL_EXIT = {"SIGINT": 130, "SIGTERM": 143}
 
 
+def comma_list(text: str) -> tuple[str, ...]:
+    """``a, b,c`` -> ``("a", "b", "c")`` (an argparse type; empty items dropped)."""
+    return tuple(part.strip() for part in text.split(",") if part.strip())
+
+
+def add_sweep_options(p) -> None:
+    """The options every Dask sweep command shares (sensitivity, benchmark)."""
+    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler "
+                   "(tcp://host:8786); default: a local cluster")
+    p.add_argument("--workers", type=_positive_int, default=2,
+                   help="worker processes of the local cluster (1 thread each; default 2)")
+    p.add_argument("--engine", choices=["inprocess", "fmu"], default="inprocess",
+                   help="co-simulation engine of the runs (same results; default inprocess)")
+    p.add_argument("--retries", type=int, default=2, help="retries of a task that raised")
+    p.add_argument("--no-progress", action="store_true")
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)

@@ -8,19 +8,16 @@ from __future__ import annotations
 
 import sys
 
-from .cli import _positive_int, failed_runs_status
+from .cli import add_sweep_options, comma_list, failed_runs_status
 from .errors import InvalidInputError
 
 SETS = ("full", "standard", "trafficgen", "reduced")
 
 
-def _names(text: str) -> tuple[str, ...]:
-    return tuple(part.strip() for part in text.split(",") if part.strip())
-
-
 def register(subparsers) -> None:
     """Add the ``benchmark`` subcommand."""
     from navgame.models.behaviour import BEHAVIOURS
+    from navgame.models.game import FALLBACKS
     p = subparsers.add_parser("benchmark", help="encounter benchmark: G and NG under keep-course, "
                               "COLREG, adversarial and random targets, with COLREG metrics (Dask)")
     p.add_argument("--out", default="results/benchmark", help="output directory; an interrupted "
@@ -28,26 +25,19 @@ def register(subparsers) -> None:
     p.add_argument("--set", dest="situation_set", choices=SETS, default="full",
                    help="situations: full (standard + trafficgen), standard, trafficgen, or the "
                         "reduced CI subset (default full)")
-    p.add_argument("--families", type=_names, default=None,
+    p.add_argument("--families", type=comma_list, default=None,
                    help="comma-separated situation families to keep (default all)")
-    p.add_argument("--behaviours", type=_names, default=BEHAVIOURS,
+    p.add_argument("--behaviours", type=comma_list, default=BEHAVIOURS,
                    help=f"comma-separated subset of {','.join(BEHAVIOURS)}")
-    p.add_argument("--algorithms", type=_names, default=("G", "NG"), help="G,NG (default both)")
-    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler "
-                   "(tcp://host:8786); default: a local cluster")
-    p.add_argument("--workers", type=_positive_int, default=2,
-                   help="worker processes of the local cluster (1 thread each; default 2)")
-    p.add_argument("--engine", choices=["inprocess", "fmu"], default="inprocess",
-                   help="co-simulation engine of the runs (same results; default inprocess)")
-    p.add_argument("--fallback", choices=["game", "max-dcpa"], default="max-dcpa",
+    p.add_argument("--algorithms", type=comma_list, default=("G", "NG"), help="G,NG (default both)")
+    add_sweep_options(p)
+    p.add_argument("--fallback", choices=FALLBACKS, default="max-dcpa",
                    help="the own ship's fallback (b) when no strategy is acceptable even against "
                         "course-keeping targets: max-dcpa (default) or the game solution (DESIGN.md)")
     p.add_argument("--seed", type=int, default=1, help="base seed of the random behaviour (default 1)")
-    p.add_argument("--retries", type=int, default=2, help="retries of a task that raised")
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: rebuild BENCHMARK.md, the tables and figures from the run "
                         "files in --out (also when the navgame code changed since)")
-    p.add_argument("--no-progress", action="store_true")
     p.set_defaults(handler=cmd_benchmark)
 
 

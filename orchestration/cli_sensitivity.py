@@ -8,12 +8,8 @@ from __future__ import annotations
 
 import sys
 
-from .cli import _positive_int, failed_runs_status
+from .cli import add_sweep_options, comma_list, failed_runs_status
 
-
-
-def _components(text: str) -> tuple[str, ...]:
-    return tuple(part.strip() for part in text.split(",") if part.strip())
 
 
 def register(subparsers) -> None:
@@ -24,24 +20,17 @@ def register(subparsers) -> None:
     p.add_argument("scenario", help="scenario TOML file with a [control] table")
     p.add_argument("--out", default="results/sensitivity", help="output directory; an "
                    "interrupted sweep restarted on it runs only what is missing")
-    p.add_argument("--scheduler", default=None, help="address of a running Dask scheduler "
-                   "(tcp://host:8786); default: a local cluster")
-    p.add_argument("--workers", type=_positive_int, default=2,
-                   help="worker processes of the local cluster (1 thread each; default 2)")
-    p.add_argument("--engine", choices=["inprocess", "fmu"], default="inprocess",
-                   help="co-simulation engine of the runs (same results; default inprocess)")
+    add_sweep_options(p)
     p.add_argument("--sets", default="ABCDE", help="strategy sets (default ABCDE)")
-    p.add_argument("--components", type=_components, default=COMPONENTS,
+    p.add_argument("--components", type=comma_list, default=COMPONENTS,
                    help=f"comma-separated subset of {','.join(COMPONENTS)}")
     p.add_argument("--stop-time-s", type=float, default=None,
                    help="override the scenario's stop time (short test sweeps)")
     p.add_argument("--keep-noise", action="store_true",
                    help="keep the random sensor errors on (default: sigmas 0, the bias alone)")
-    p.add_argument("--retries", type=int, default=2, help="retries of a task that raised")
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: rebuild sensitivity.csv, the figures and the report from "
                         "the run files in --out (also when the navgame code changed since)")
-    p.add_argument("--no-progress", action="store_true")
     p.set_defaults(handler=cmd_sensitivity)
 
 

@@ -118,9 +118,9 @@ class FmuComponent:
                               modelIdentifier=model_description.coSimulation.modelIdentifier,
                               instanceName=name)
         self._callbacks = self._make_callbacks()
-        self._get_arrays: dict[tuple, tuple] = {}
-        self._set_arrays: dict[tuple, tuple] = {}
-        self._do_step = None
+        self._readers: dict[tuple, object] = {}
+        self._writers: dict[tuple, object] = {}
+        self._step = None
         self._instantiated = False
 
     # -- the single choke point for FMI calls ------------------------------------------------
@@ -194,30 +194,21 @@ class FmuComponent:
             detail = self.messages[-1] if self.messages else ""
             raise FmuStatusError(self.name, function, status, self.time, detail)
 
-    def get_values(self, kind: str, vrs: tuple[int, ...]) -> list:
-        call = self._get_arrays.get((kind, vrs))
-        if call is None:
-            arrays = _TypedArrays(kind, list(vrs))
-            call = self._get_arrays[(kind, vrs)] = (self._raw(self._GETTERS[kind]), arrays)
-        function, arrays = call
-        self._check(self._GETTERS[kind], function(self._fmu.component, arrays.vrs, arrays.n, arrays.values))
-        return arrays.values[:]
+    # -- generic calls (initialisation, events): the prepared calls below, cached ---------
+    def get_values(self, kind: str, vrs) -> list:
+        key = (kind, tuple(vrs))
+        read = self._readers.get(key) or self._readers.setdefault(key, self.reader(kind, vrs))
+        return read()
 
     def set_values(self, kind: str, vrs, values) -> None:
         key = (kind, tuple(vrs))
-        call = self._set_arrays.get(key)
-        if call is None:
-            arrays = _TypedArrays(kind, list(vrs))
-            call = self._set_arrays[key] = (self._raw(self._SETTERS[kind]), arrays)
-        function, arrays = call
-        arrays.values[:] = values
-        self._check(self._SETTERS[kind], function(self._fmu.component, arrays.vrs, arrays.n, arrays.values))
+        write = self._writers.get(key) or self._writers.setdefault(key, self.writer(kind, vrs))
+        write(values)
 
     def do_step(self, time: float, step: float) -> None:
-        self.time = time
-        if self._do_step is None:
-            self._do_step = self._raw("fmi2DoStep")
-        self._check("fmi2DoStep", self._do_step(self._fmu.component, time, step, 1))
+        if self._step is None:
+            self._step = self.stepper()
+        self._step(time, step)
 
     # -- prepared calls for the master's step loop: no lookups, no allocation per call -----
     def reader(self, kind: str, vrs) -> "callable":

@@ -162,9 +162,11 @@ class JacobiMaster:
                 write = (make(port.kind, port.vrs) if make else
                          (lambda values, c=component, k=port.kind, v=port.vrs: c.set_values(k, v, values)))
                 self._writes.append((write, port.pick))
-        self._steps = [getattr(self.components[spec.name], "stepper", None) for spec in self.system.components]
-        self._steps = [make() if make else self.components[spec.name].do_step
-                       for make, spec in zip(self._steps, self.system.components)]
+        self._steps = []
+        for spec in self.system.components:
+            component = self.components[spec.name]
+            make = getattr(component, "stepper", None)
+            self._steps.append(make() if make else component.do_step)
 
     def _read_outputs(self, buffer: list) -> None:
         for read, block in self._reads:

@@ -7,7 +7,6 @@ master runs: one ``ShipDynamics`` per ship, one ``ArpaTracker``, and, when the s
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -149,12 +148,22 @@ def tracker_parameters(scenario: Scenario) -> dict:
     return values
 
 
+def strategy_degrees(control) -> tuple[float, float, float, float]:
+    """(own max, own step, target max, target step) in degrees of a ``[control]`` table."""
+    return (STRATEGY_SETS_DEG[control.strategy_set] if control.strategy_set is not None
+            else (control.own_max_deg, control.own_step_deg, control.target_max_deg,
+                  control.target_step_deg))
+
+
+def target_strategy_degrees(control) -> tuple[float, float]:
+    """The targets' (max, step) alteration in degrees of a ``[control]`` table."""
+    return strategy_degrees(control)[2:]
+
+
 def controller_parameters(scenario: Scenario) -> dict:
     """GameController parameters (SI) from the scenario's ``[control]`` table."""
     c = scenario.control
-    own_max, own_step, target_max, target_step = (
-        STRATEGY_SETS_DEG[c.strategy_set] if c.strategy_set is not None
-        else (c.own_max_deg, c.own_step_deg, c.target_max_deg, c.target_step_deg))
+    own_max, own_step, target_max, target_step = strategy_degrees(c)
     return {
         "algorithm": 0 if c.algorithm == "G" else 1,
         "selection": 0 if c.selection == "min-deviation" else 1,
@@ -189,9 +198,7 @@ def behaviour_parameters(scenario: Scenario, index: int) -> dict:
     if b is not None and b.max_alteration_deg is not None:
         top, step = b.max_alteration_deg, b.alteration_step_deg
     elif c is not None:
-        params = controller_parameters(scenario)
-        top, step = (math.degrees(params["target_max_alteration"]),
-                     math.degrees(params["target_alteration_step"]))
+        top, step = target_strategy_degrees(c)
     else:
         top, step = STRATEGY_SETS_DEG["E"][2:]
     values = {
