@@ -32,9 +32,8 @@ import numpy as np
 from pythonfmu.variables import Boolean, Integer
 
 from navgame.fmus.base import FmuInputError, NavgameSlave
-from navgame.models.game import ALGORITHMS, FALLBACKS, SELECTIONS, ControllerParameters, GameController
-from navgame.models.risk import RiskWeights, TrackedSituation
-from navgame.models.strategies import StrategySet
+from navgame.models.game import FLAT_CODES, FLAT_REAL_PARAMETERS, ControllerParameters, GameController
+from navgame.models.risk import TrackedSituation
 from navgame.models.units import minutes_to_s, nm_to_m
 
 STRATEGY_PARAMETERS = (
@@ -142,26 +141,8 @@ class GameControllerSlave(NavgameSlave):
     # -- parameters ------------------------------------------------------------------------
     def controller_parameters(self) -> ControllerParameters:
         """Validated model parameters from the FMU parameters (``ValueError`` names the field)."""
-        real = {name: float(self.value(name)) for name, *_ in REAL_PARAMETERS}
-        algorithm = int(self.value("algorithm"))
-        selection = int(self.value("selection"))
-        if algorithm not in range(len(ALGORITHMS)):
-            raise ValueError(f"algorithm = {algorithm}: must be 0 (G) or 1 (NG)")
-        if selection not in range(len(SELECTIONS)):
-            raise ValueError(f"selection = {selection}: must be 0 (min-deviation) or 1 (min-risk)")
-        fallback = int(self.value("fallback"))
-        if fallback not in range(len(FALLBACKS)):
-            raise ValueError(f"fallback = {fallback}: must be 0 (game) or 1 (max-dcpa)")
-        strategies = StrategySet(*(real[name] for name, *_ in STRATEGY_PARAMETERS))
-        weights = RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"])
-        return ControllerParameters(
-            algorithm=ALGORITHMS[algorithm], selection=SELECTIONS[selection],
-            fallback=FALLBACKS[fallback],
-            strategies=strategies, safe_distance=real["safe_distance"],
-            safe_distance_margin=real["safe_distance_margin"],
-            safe_time=real["safe_time"], weights=weights,
-            decision_period=real["decision_period"], decision_horizon=real["decision_horizon"],
-            reference_course=real["reference_course"], advance_time=real["advance_time"])
+        return ControllerParameters.from_flat(
+            {name: self.value(name) for name in (*FLAT_REAL_PARAMETERS, *FLAT_CODES)})
 
     def initialize_model(self) -> None:
         self.controller = GameController(self.controller_parameters())

@@ -23,7 +23,7 @@ the own optimal strategies, and the dual gives them probability 0 (see
 with no adversary left the own ship minimises the risk of its most dangerous target in pure
 strategies, ``Q^NG = min_i max_k r_k`` (eq. 8, :func:`solve_pure_minimax`).
 
-**Decision** (DESIGN.md §4 steps 2–3). A pair (i, column) *constrains* when
+**Decision** (docs/architecture.md §4, steps 2–3). A pair (i, column) *constrains* when
 ``0 <= TCPA <= decision_horizon``; own strategy i is *acceptable* when ``DCPA >= D_s`` for every
 constraining pair of every assumed column. Candidate rows, in order of fallback:
 
@@ -37,8 +37,8 @@ fallback level        G (all target strategies assumed)        NG (course keepin
 
 At level 2 the parameter ``fallback`` decides: ``"max-dcpa"`` (default) takes the strategy whose
 smallest DCPA over the constraining course-keeping pairs is largest (ties to the smaller
-alteration, :func:`max_dcpa_strategy`); ``"game"`` (DESIGN.md §4's fallback (b)) takes the game
-solution over all strategies. Why the default departs from DESIGN.md: eq. (6) weighs DCPA against
+alteration, :func:`max_dcpa_strategy`); ``"game"`` (the first plan's fallback (b), docs/architecture.md §10) takes the game
+solution over all strategies. Why the default departs from the first plan: eq. (6) weighs DCPA against
 TCPA and range, so when every strategy falls short of D_s the minimax risk can prefer holding a
 course onto a target whose CPA is further away in time. Measured on the encounter benchmark
 (``navgame benchmark``, 406 situations, BENCHMARK.md): with course-keeping targets and "game", G
@@ -71,7 +71,7 @@ ALGORITHMS = ("G", "NG")
 SELECTIONS = ("min-deviation", "min-risk")
 #: What fallback (b) (no strategy acceptable even against course-keeping targets) orders:
 #: "max-dcpa" (default) the strategy whose smallest predicted DCPA is largest (safety first);
-#: "game" the game solution over all strategies (DESIGN.md §4, eq. 7/8 read literally).
+#: "game" the game solution over all strategies (eq. 7/8 read literally; docs/architecture.md §4).
 FALLBACKS = ("game", "max-dcpa")
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
@@ -239,7 +239,7 @@ def pure_strategy(mixed: np.ndarray, candidates: np.ndarray) -> int:
 # -- acceptability -----------------------------------------------------------------------------
 def acceptable_strategies(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
                           course_keeping_only: bool, margin: float = 0.0) -> np.ndarray:
-    """Own strategies (I,) acceptable against every assumed column (DESIGN.md §4 step 2).
+    """Own strategies (I,) acceptable against every assumed column (docs/architecture.md §4, step 2).
 
     A pair constrains when ``0 <= TCPA <= decision_horizon``; row i is acceptable when
     ``DCPA >= D_s`` for all its constraining pairs (article eq. 3, ``D_min^k − D_s >= 0``).
@@ -349,6 +349,48 @@ class ControllerParameters:
         """NG assumes only the course-keeping column of each target."""
         return self.algorithm == "NG"
 
+    @classmethod
+    def from_flat(cls, values, strategy_name: str = "custom") -> "ControllerParameters":
+        """Parameters from their flat form: the GameController FMU's parameter names and values.
+
+        ``values`` maps :data:`FLAT_REAL_PARAMETERS` to floats (SI) and :data:`FLAT_CODES`'
+        names to their integer codes, the index into :data:`ALGORITHMS`, :data:`SELECTIONS`
+        and :data:`FALLBACKS`. ``ValueError`` names the field that is out of range.
+        """
+        codes = {}
+        for name, choices in FLAT_CODES.items():
+            code = int(values[name])
+            if code not in range(len(choices)):
+                options = ", ".join(f"{i} ({c})" for i, c in enumerate(choices))
+                raise ValueError(f"{name} = {code}: must be one of {options}")
+            codes[name] = choices[code]
+        real = {name: float(values[name]) for name in FLAT_REAL_PARAMETERS}
+        return cls(
+            algorithm=codes["algorithm"], selection=codes["selection"], fallback=codes["fallback"],
+            strategies=StrategySet(real["own_max_alteration"], real["own_alteration_step"],
+                                   real["target_max_alteration"], real["target_alteration_step"],
+                                   strategy_name),
+            safe_distance=real["safe_distance"], safe_distance_margin=real["safe_distance_margin"],
+            safe_time=real["safe_time"],
+            weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
+            decision_period=real["decision_period"], decision_horizon=real["decision_horizon"],
+            reference_course=real["reference_course"], advance_time=real["advance_time"])
+
+
+#: The flat form's integer parameters: name -> the choices its code indexes.
+FLAT_CODES = {"algorithm": ALGORITHMS, "selection": SELECTIONS, "fallback": FALLBACKS}
+#: The flat form's real parameters (SI), in the GameController FMU's order.
+FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max_alteration",
+                        "target_alteration_step", "safe_distance", "safe_distance_margin",
+                        "safe_time", "weight_distance", "weight_time", "weight_range",
+                        "decision_period", "decision_horizon", "reference_course",
+                        "advance_time")
+
+
+def flat_code(name: str, choice: str) -> int:
+    """The integer code of ``choice`` for the flat parameter ``name`` (``flat_code("algorithm", "NG") == 1``)."""
+    return FLAT_CODES[name].index(choice)
+
 
 @dataclass(frozen=True, eq=False)
 class Decision:
@@ -411,7 +453,7 @@ def _no_threat_decision(params: ControllerParameters) -> Decision:
 
 
 def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
-    """Decide from a computed risk matrix (DESIGN.md §4 steps 2–4)."""
+    """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4)."""
     keeping_only = params.course_keeping_only
     ds, margin, horizon = params.safe_distance, params.safe_distance_margin, params.decision_horizon
     acceptable_keeping = acceptable_strategies(matrix, ds, horizon, True, margin)

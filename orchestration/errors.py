@@ -1,6 +1,9 @@
 """Typed errors of the orchestration, each mapped to a CLI exit status (DESIGN.md §8)."""
 from __future__ import annotations
 
+__all__ = ["EXIT_INVALID_INPUT", "EXIT_OK", "EXIT_SIMULATION_FAILURE", "FmuStatusError",
+           "InvalidInputError", "NavgameError", "ScenarioError", "SimulationError"]
+
 EXIT_OK = 0
 EXIT_INVALID_INPUT = 2
 EXIT_SIMULATION_FAILURE = 3

@@ -36,8 +36,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from navgame.orchestration.run import RunOptions, simulate  # noqa: E402
-from navgame.orchestration.scenario import packaged_scenario, scenario_from_dict  # noqa: E402
+from navgame.orchestration.runs.run import RunOptions, simulate  # noqa: E402
+from navgame.orchestration.scenario.model import packaged_scenario, scenario_from_dict  # noqa: E402
 
 
 def table1(stop_time: float, n_targets: int | None = None):
@@ -65,9 +65,9 @@ def time_simulate_ssp(scenario) -> float | None:
     try:
         from fmpy.ssp.simulation import simulate_ssp
 
-        from navgame.orchestration.export_ssp import export_ssp, fmpy_parameter_set
-        from navgame.orchestration.fmu_cache import ensure_fmus
-        from navgame.orchestration.system import system_from_scenario
+        from navgame.orchestration.cosim.fmu_cache import ensure_fmus
+        from navgame.orchestration.interop.ssp import export_ssp, fmpy_parameter_set
+        from navgame.orchestration.scenario.wiring import system_from_scenario
     except ImportError:
         return None
     system = system_from_scenario(scenario, capacity=20)
@@ -113,8 +113,9 @@ def transport_floor(calls: int = 20000) -> dict:
     does), ``calls`` times each; microseconds per call. The difference is the transport's floor
     per call, paid ~40 times per communication step on Table 1.
     """
-    from navgame.orchestration.components import FmuComponent, InprocessComponent, extract_fmu, interface_from_fmu
-    from navgame.orchestration.fmu_cache import ensure_fmus
+    from navgame.orchestration.cosim.components import (FmuComponent, InprocessComponent, extract_fmu,
+                                                        interface_from_fmu)
+    from navgame.orchestration.cosim.fmu_cache import ensure_fmus
     path = ensure_fmus(20)["ShipDynamics"]
     interface, md = interface_from_fmu(path)
     vrs = [interface.variable(n, "ship").value_reference

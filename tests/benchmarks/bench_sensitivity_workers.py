@@ -5,7 +5,7 @@ Run: ``python tests/benchmarks/bench_sensitivity_workers.py [--runs N] [--set E]
 
 The same ``N`` closed-loop runs of the article's Table 1 (game control G, the log-bias errors of
 the sweep's grid, inprocess engine) are executed as Dask tasks -- exactly what
-``navgame sensitivity`` submits (:func:`navgame.orchestration.sensitivity.execute_run`, each
+``navgame sensitivity`` submits (:func:`navgame.orchestration.studies.sensitivity.execute_run`, each
 writing its own run file) -- first on a ``LocalCluster`` of 1 worker, then of 2 workers
 (processes, 1 thread each). The clock runs from the first submit to the last result; cluster
 start-up and the workers' first imports (a warm-up call on every worker) are excluded. Printed:
@@ -25,14 +25,14 @@ import tempfile
 import time
 from pathlib import Path
 
-from navgame.orchestration.dask_sweep import Task, dask_client, run_tasks
-from navgame.orchestration.scenario import load_scenario, packaged_scenario
-from navgame.orchestration.sensitivity import (SweepConfig, execute_run, fingerprint, run_specs,
-                                               sweep_base)
+from navgame.orchestration.scenario.model import load_scenario, packaged_scenario
+from navgame.orchestration.studies.dask_sweep import Task, dask_client, run_tasks
+from navgame.orchestration.studies.sensitivity import (SweepConfig, execute_run, fingerprint, run_specs,
+                                                       sweep_base)
 
 
 def _warm_up() -> int:
-    importlib.import_module("navgame.orchestration.run")
+    importlib.import_module("navgame.orchestration.runs.run")
     importlib.import_module("navgame.fmus.game_controller_slave")
     return os.getpid()
 

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from navgame.orchestration.run import RunOptions, simulate
-from navgame.orchestration.scenario import load_scenario, packaged_scenario, scenario_from_dict
+from navgame.orchestration.runs.run import RunOptions, simulate
+from navgame.orchestration.scenario.model import load_scenario, packaged_scenario, scenario_from_dict
 
 
 def reduced_table1(n_targets=5, stop_time_s=900, strategy_set="D", algorithm="G"):

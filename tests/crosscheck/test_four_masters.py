@@ -24,14 +24,14 @@ import tomllib
 import numpy as np
 import pytest
 
-from navgame.orchestration.engines import created_components
-from navgame.orchestration.export_common import typed_system
-from navgame.orchestration.export_ssp import export_ssp, fmpy_parameter_set, prefix_free_names
-from navgame.orchestration.libcosim_engine import record_execution
-from navgame.orchestration.master import JacobiMaster
-from navgame.orchestration.run import RunOptions, simulate
-from navgame.orchestration.scenario import packaged_scenario, scenario_from_dict
-from navgame.orchestration.system import system_from_scenario
+from navgame.orchestration.cosim.engines import created_components
+from navgame.orchestration.cosim.master import JacobiMaster
+from navgame.orchestration.interop.libcosim_engine import record_execution
+from navgame.orchestration.interop.ssp import export_ssp, fmpy_parameter_set, prefix_free_names
+from navgame.orchestration.interop.typed import typed_system
+from navgame.orchestration.runs.run import RunOptions, simulate
+from navgame.orchestration.scenario.model import packaged_scenario, scenario_from_dict
+from navgame.orchestration.scenario.wiring import system_from_scenario
 
 STOP_TIME_S = 1500
 CAPACITY = 20

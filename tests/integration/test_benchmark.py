@@ -11,7 +11,7 @@ import sys
 import pytest
 
 from navgame.models.behaviour import BEHAVIOURS
-from navgame.orchestration.encounters import reduced_set
+from navgame.orchestration.studies.encounters import reduced_set
 
 NAVGAME = [sys.executable, "-m", "navgame.orchestration.cli"]
 

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from navgame.orchestration.dask_sweep import dask_client
-from navgame.orchestration.run import RunOptions, run_scenario
-from navgame.orchestration.scenario import load_scenario
+from navgame.orchestration.runs.run import RunOptions, run_scenario
+from navgame.orchestration.scenario.model import load_scenario
+from navgame.orchestration.studies.dask_sweep import dask_client
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"

@@ -22,10 +22,10 @@ import pytest
 
 from navgame.models.kinematics import cpa
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
-from navgame.orchestration.master import check_finite
-from navgame.orchestration.results import summarise
-from navgame.orchestration.run import RunOptions, simulate
-from navgame.orchestration.scenario import scenario_from_dict
+from navgame.orchestration.cosim.recording import check_finite
+from navgame.orchestration.runs.results import summarise
+from navgame.orchestration.runs.run import RunOptions, simulate
+from navgame.orchestration.scenario.model import scenario_from_dict
 
 CONTROLS = (None, "G", "NG")
 DECISION_PERIOD_S = 60.0

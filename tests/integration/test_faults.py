@@ -11,11 +11,12 @@ from pathlib import Path
 
 import pytest
 
-from navgame.orchestration.engines import created_components
-from navgame.orchestration.master import JacobiMaster
-from navgame.orchestration.results import summarise, write_results
-from navgame.orchestration.scenario import load_scenario, packaged_scenario
-from navgame.orchestration.system import TimedEvent, system_from_scenario
+from navgame.orchestration.cosim.engines import created_components
+from navgame.orchestration.cosim.master import JacobiMaster
+from navgame.orchestration.cosim.structure import TimedEvent
+from navgame.orchestration.runs.results import summarise, write_results
+from navgame.orchestration.scenario.model import load_scenario, packaged_scenario
+from navgame.orchestration.scenario.wiring import system_from_scenario
 
 
 def _system(**start_overrides):

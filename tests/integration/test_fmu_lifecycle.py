@@ -22,9 +22,9 @@ import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from navgame.orchestration.run import RunOptions, simulate
-from navgame.orchestration.scenario import packaged_scenario, scenario_from_dict
-from navgame.orchestration.system import system_from_scenario
+from navgame.orchestration.runs.run import RunOptions, simulate
+from navgame.orchestration.scenario.model import packaged_scenario, scenario_from_dict
+from navgame.orchestration.scenario.wiring import system_from_scenario
 
 MODELS = ("ShipDynamics", "ArpaTracker", "GameController", "TargetBehaviour")
 CYCLES = 1000

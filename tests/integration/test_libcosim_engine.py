@@ -9,10 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from navgame.orchestration.engines import ENGINES, run_system
-from navgame.orchestration.libcosim_engine import run_libcosim
-from navgame.orchestration.scenario import load_scenario
-from navgame.orchestration.system import system_from_scenario
+from navgame.orchestration.interop.libcosim_engine import run_libcosim
+from navgame.orchestration.runs.engine import ENGINES, run_system
+from navgame.orchestration.scenario.model import load_scenario
+from navgame.orchestration.scenario.wiring import system_from_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 DEMO = ROOT / "scenarios" / "demo_two_ships.toml"

@@ -23,7 +23,7 @@ def navgame(*args):
 
 def navgame_here(capsys, *args) -> tuple[int, str]:
     """The CLI's ``main`` in this process (cheaper than a subprocess for the many bad-input cases)."""
-    from navgame.orchestration.cli import main
+    from navgame.orchestration.cli.main import main
     capsys.readouterr()
     code = main([str(a) for a in args])
     return code, capsys.readouterr().err
@@ -122,7 +122,7 @@ def test_round_trip_to_an_output_schema_that_maritime_schema_validates(situation
 
 
 def test_output_schema_without_a_traffic_situation_uses_a_stable_frame_and_ids(tmp_path):
-    from navgame.orchestration.maritime_output import ID_NAMESPACE
+    from navgame.orchestration.interop.output_schema import ID_NAMESPACE
     demo = ROOT / "scenarios" / "demo_two_ships.toml"
     output = tmp_path / "demo.json"
     proc = navgame("run", demo, "--engine", "inprocess", "--out", tmp_path / "run", "--output-schema", output)
@@ -257,7 +257,7 @@ def _trafficgen_inputs(folder: Path) -> list[str]:
     own = {"id": 1, "name": "own_ship", "dimensions": {"length": 160.0, "width": 25.0}, "sogMax": 18.0,
            "shipType": "Cargo"}
     target = {"name": "cargo", "dimensions": {"length": 180.0, "width": 30.0}, "sogMax": 20.0, "shipType": "Cargo"}
-    from navgame.orchestration.trafficgen_catalogue import encounter_settings
+    from navgame.orchestration.studies.trafficgen_catalogue import encounter_settings
     files = {"situation.json": situation, "own_ship.json": own, "targets/cargo.json": target,
              "settings.json": encounter_settings()}
     for name, data in files.items():

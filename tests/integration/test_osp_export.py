@@ -9,11 +9,11 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from navgame.orchestration.export_common import typed_system
-from navgame.orchestration.export_osp import (GROUP_KIND_ORDER, OSP_MODEL_DESCRIPTION_NAMESPACE, OSP_NAMESPACE,
-                                              group_connections, variable_groups)
-from navgame.orchestration.scenario import load_scenario
-from navgame.orchestration.system import system_from_scenario
+from navgame.orchestration.interop.osp import (GROUP_KIND_ORDER, OSP_MODEL_DESCRIPTION_NAMESPACE,
+                                               OSP_NAMESPACE, group_connections, variable_groups)
+from navgame.orchestration.interop.typed import typed_system
+from navgame.orchestration.scenario.model import load_scenario
+from navgame.orchestration.scenario.wiring import system_from_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"

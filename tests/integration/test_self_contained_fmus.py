@@ -18,10 +18,10 @@ from pathlib import Path
 
 import pytest
 
-from navgame.orchestration.export_ssp import export_ssp
-from navgame.orchestration.fmu_cache import cache_root
-from navgame.orchestration.scenario import load_scenario
-from navgame.orchestration.system import system_from_scenario
+from navgame.orchestration.cosim.fmu_cache import cache_root
+from navgame.orchestration.interop.ssp import export_ssp
+from navgame.orchestration.scenario.model import load_scenario
+from navgame.orchestration.scenario.wiring import system_from_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"

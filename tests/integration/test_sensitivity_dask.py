@@ -16,10 +16,10 @@ from pathlib import Path
 
 import pytest
 
-from navgame.orchestration import sensitivity
 from navgame.orchestration.errors import InvalidInputError
-from navgame.orchestration.scenario import packaged_scenario
-from navgame.orchestration.sensitivity import SweepConfig, run_sensitivity
+from navgame.orchestration.scenario.model import packaged_scenario
+from navgame.orchestration.studies import sensitivity
+from navgame.orchestration.studies.sensitivity import SweepConfig, run_sensitivity
 
 TABLE1 = packaged_scenario("lisowski2023_table1.toml")
 DASK = Path(sys.executable).with_name("dask")

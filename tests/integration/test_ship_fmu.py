@@ -7,7 +7,7 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from navgame.fmus.ship_dynamics_slave import ShipDynamicsSlave
-from navgame.orchestration.components import FmuComponent, extract_fmu, interface_from_fmu
+from navgame.orchestration.cosim.components import FmuComponent, extract_fmu, interface_from_fmu
 from navgame.orchestration.errors import FmuStatusError
 
 

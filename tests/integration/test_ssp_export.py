@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
-from navgame.orchestration.export_ssp import fmpy_parameter_set, prefix_free_names
+from navgame.orchestration.interop.ssp import fmpy_parameter_set, prefix_free_names
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"

@@ -10,9 +10,9 @@ from fmpy.validation import validate_fmu
 
 from navgame.models.behaviour import BehaviourParameters, ShipKinematics, TargetBehaviour
 from navgame.models.units import knots_to_mps, nm_to_m
-from navgame.orchestration.run import RunOptions, simulate
-from navgame.orchestration.scenario import scenario_from_dict
-from navgame.orchestration.system import BEHAVIOUR_MODEL, system_from_scenario
+from navgame.orchestration.runs.run import RunOptions, simulate
+from navgame.orchestration.scenario.model import scenario_from_dict
+from navgame.orchestration.scenario.wiring import BEHAVIOUR_MODEL, system_from_scenario
 
 V = knots_to_mps(12.0)
 

@@ -9,12 +9,13 @@ import pytest
 
 from navgame.models.kinematics import cpa, position_from_range_bearing
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
-from navgame.orchestration import encounters, trafficgen_catalogue
-from navgame.orchestration.encounters import (FAMILIES, SINGLE_FAMILIES, Situation, all_situations, classify,
-                                              reduced_set, standard_situations, trafficgen_files,
-                                              trafficgen_situations)
-from navgame.orchestration.maritime_schema import import_traffic_situation
-from navgame.orchestration.scenario import load_scenario, scenario_from_dict
+from navgame.orchestration.cli.main import main as cli_main
+from navgame.orchestration.interop.maritime_schema import import_traffic_situation
+from navgame.orchestration.scenario.model import load_scenario, scenario_from_dict
+from navgame.orchestration.studies import encounters, trafficgen_catalogue
+from navgame.orchestration.studies.encounters import (FAMILIES, SINGLE_FAMILIES, Situation, all_situations,
+                                                      classify, reduced_set, standard_situations,
+                                                      trafficgen_files, trafficgen_situations)
 
 SAFE_NAME = re.compile(r"^[a-z0-9_]+$")
 
@@ -219,8 +220,8 @@ def trafficgen_as_stored():
 def test_regenerating_with_the_seed_gives_identical_files(tmp_path, trafficgen_as_stored):
     # The whole catalogue takes a few seconds to regenerate.
     stored = trafficgen_files()[0].parent
-    trafficgen_catalogue.main(["--out", str(tmp_path), "--seed", str(trafficgen_as_stored["seed"]),
-                               "--count", str(trafficgen_as_stored["count"])])
+    assert cli_main(["trafficgen-catalogue", "--out", str(tmp_path), "--seed", str(trafficgen_as_stored["seed"]),
+                     "--count", str(trafficgen_as_stored["count"])]) == 0
     names = sorted(p.name for p in stored.glob("*.json"))
     assert sorted(p.name for p in tmp_path.glob("*.json")) == names
     for name in names:

@@ -3,12 +3,10 @@ import math
 
 import pytest
 
-from navgame.orchestration.sensitivity import AXES
-from navgame.orchestration.sensitivity_report import (claims, conclusion_angular,
-                                                      conclusion_speed, conclusion_strategies,
-                                                      conclusion_trend, halving_error, notes,
-                                                      requirement, write_figures,
-                                                      write_reproduction)
+from navgame.orchestration.reports.sensitivity import (claims, conclusion_angular, conclusion_speed,
+                                                       conclusion_strategies, conclusion_trend, halving_error,
+                                                       notes, requirement, write_figures, write_reproduction)
+from navgame.orchestration.studies.sensitivity import AXES
 
 COUNTS = (5, 6, 7, 16, 38)
 

@@ -8,15 +8,13 @@ import pytest
 
 from navgame.models.units import nm_to_m
 from navgame.orchestration.errors import InvalidInputError
-from navgame.orchestration.scenario import load_scenario, packaged_scenario
-from navgame.orchestration.sensitivity import (AXES, CSV_COLUMNS, RUN_FORMAT, SweepConfig,
-                                               SweepPoint,
-                                               assemble_rows, controller_model_parameters,
-                                               existing_runs, fingerprint, initial_situation,
-                                               read_rows, rows_csv, run_id, run_specs,
-                                               scenario_for_run, sweep_base, sweep_points,
-                                               write_run_file)
-from navgame.orchestration.system import system_from_scenario
+from navgame.orchestration.scenario.model import load_scenario, packaged_scenario
+from navgame.orchestration.scenario.wiring import controller_model_parameters, system_from_scenario
+from navgame.orchestration.studies.sensitivity import (AXES, CSV_COLUMNS, RUN_FORMAT, SweepConfig, SweepPoint,
+                                                       assemble_rows, fingerprint, initial_situation,
+                                                       read_rows, rows_csv, run_id, run_specs,
+                                                       scenario_for_run, sweep_base, sweep_points)
+from navgame.orchestration.studies.store import read_runs, write_run_file
 
 TABLE1 = load_scenario(packaged_scenario("lisowski2023_table1.toml"))
 
@@ -108,8 +106,8 @@ def test_only_matching_run_files_are_reused(tmp_path):
     write_run_file(tmp_path, _record("A_V0_+0.5kn", fp="other"))
     (tmp_path / "A_V0_-0.5kn.json").write_text("{not json")
     (tmp_path / "A_V0_+0.2kn.json").write_text(json.dumps(_record("A_V0_+0.1kn")))
-    assert set(existing_runs(tmp_path, "f")) == {"A_baseline"}
-    assert existing_runs(tmp_path / "missing", "f") == {}
+    assert set(read_runs(tmp_path, RUN_FORMAT, fingerprint="f")) == {"A_baseline"}
+    assert read_runs(tmp_path / "missing", RUN_FORMAT, fingerprint="f") == {}
 
 
 def test_rows_compare_each_run_with_its_sets_baseline_and_survive_the_csv(tmp_path):

@@ -1,0 +1,4 @@
+"""``python -m navgame.orchestration.cli``: the ``navgame`` command."""
+from .main import run_cli
+
+run_cli()

@@ -1,0 +1,32 @@
+"""``navgame build-fmus [--out DIR] [--max-targets N]``: the four FMUs."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import EXIT_OK, InvalidInputError
+from .options import positive_int
+
+__all__ = ["cmd_build_fmus", "register"]
+
+
+def register(sub) -> None:
+    """Add the ``build-fmus`` subcommand."""
+    from navgame.fmus.builder import DEFAULT_MAX_TARGETS
+    build = sub.add_parser("build-fmus", help="build the ShipDynamics, ArpaTracker, GameController and TargetBehaviour FMUs")
+    build.add_argument("--out", default="fmus-build", help="output directory (default: fmus-build)")
+    build.add_argument("--max-targets", type=positive_int, default=DEFAULT_MAX_TARGETS,
+                       help=f"slot capacity of the tracker and controller (default {DEFAULT_MAX_TARGETS})")
+
+    build.set_defaults(handler=cmd_build_fmus)
+
+
+def cmd_build_fmus(args) -> int:
+    """Build the FMUs into ``--out`` and list them."""
+    from navgame.fmus.builder import build_all
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {out}: exists and is not a directory")
+    paths = build_all(out, args.max_targets)
+    for model, path in paths.items():
+        print(f"{model}: {path}")
+    return EXIT_OK

@@ -1,0 +1,68 @@
+"""The ``navgame`` command line: one parser, one module per command, one exit-status policy.
+
+Exit status: 0 success; 2 invalid input (the message names what and where, nothing written);
+3 simulation failure (partial results marked ``complete: false``); 130/143 interrupted by
+SIGINT/SIGTERM (partial results written). docs/architecture.md §8 lists the commands.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import EXIT_INVALID_INPUT, InvalidInputError, NavgameError
+from . import benchmark, build, experiment, interop, run, sensitivity, trafficgen_catalogue
+
+__all__ = ["build_parser", "main", "run_cli"]
+
+#: The command modules, in the order ``navgame --help`` lists them. Each has
+#: ``register(subparsers)``, which adds its parser(s) with ``set_defaults(handler=...)``.
+COMMAND_MODULES = (build, run, experiment, sensitivity, benchmark, interop, trafficgen_catalogue)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``navgame`` parser with every subcommand."""
+    parser = argparse.ArgumentParser(prog="navgame", description=(
+        "Game (G) and non-game (NG) collision-avoidance control of ships as FMI co-simulation "
+        "(Lisowski 2023)."))
+    sub = parser.add_subparsers(dest="command", required=True)
+    for module in COMMAND_MODULES:
+        module.register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.handler(args)
+    except InvalidInputError as exc:
+        print(f"navgame: error: {exc}", file=sys.stderr)
+        return EXIT_INVALID_INPUT
+    except NavgameError as exc:
+        print(f"navgame: error: {exc}", file=sys.stderr)
+        return exc.exit_status
+    except KeyboardInterrupt:
+        print("navgame: interrupted", file=sys.stderr)
+        return 130
+
+
+def run_cli() -> None:
+    """Console-script entry point: :func:`main`, then leave without interpreter finalisation.
+
+    pythonfmu 0.7 FMUs embed into the host's interpreter, and its finalisation after they were
+    unloaded can abort the process (``free(): corrupted unsorted chunks``, status -6; seen here
+    once in about 140 CLI runs with the fmu engine; pythonfmu issues #228/#229). Every result is
+    written and closed before :func:`main` returns, so the exit status is made final here with
+    ``os._exit`` after flushing the standard streams and the logging handlers.
+    """
+    import logging
+    import os
+    code = main()
+    logging.shutdown()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code if isinstance(code, int) else 1)
+

@@ -1,0 +1,320 @@
+"""The encounter benchmark's report: aggregate table, figures and ``BENCHMARK.md``.
+
+Aggregates are per (target behaviour, algorithm) over the complete runs of
+:mod:`navgame.orchestration.benchmark`; the paired comparison puts G and NG side by side on the
+same situations (a situation counts only when both runs completed). What the numbers show is
+written from the numbers (:func:`findings`), whichever way they go.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..files import atomic_write_text
+from .figures import ALGORITHM_COLOURS, new_figure, save_figure
+
+__all__ = ["CHECKS", "FIGURES", "aggregate", "aggregate_table", "findings", "paired", "runs_csv",
+           "table_csv", "write_figures", "write_report"]
+
+CHECKS = (("starboard_when_give_way", "give-way: starboard"),
+          ("no_port_for_starboard_bow", "no port for a ship on the starboard bow"),
+          ("stood_on", "stand-on: kept course"))
+FIGURES = ("figure_safety.png", "figure_min_distance.png", "figure_cost.png")
+
+
+def _complete(records):
+    return [r for r in records if r.get("complete") and r.get("min_distance_nm") is not None]
+
+
+def _rate(flags) -> float:
+    flags = list(flags)
+    return float(np.mean(flags)) if flags else math.nan
+
+
+def _mean(values) -> float:
+    values = [v for v in values if v is not None and math.isfinite(v)]
+    return float(np.mean(values)) if values else math.nan
+
+
+def aggregate(records, behaviour: str, algorithm: str, clear_start: set | None = None) -> dict:
+    """The aggregate metrics of one (behaviour, algorithm) cell.
+
+    ``clear_start``: the situations whose targets all start at least D_s away; the rates over
+    them leave out the situations whose D_s violation is there at t = 0 (some trafficgen ones).
+    """
+    cell = [r for r in records if r["behaviour"] == behaviour and r["algorithm"] == algorithm]
+    done = _complete(cell)
+    clear = [r for r in done if clear_start is None or r["situation"] in clear_start]
+    mins = np.array([r["min_distance_nm"] for r in done], float)
+    result = {
+        "behaviour": behaviour, "algorithm": algorithm, "runs": len(cell), "complete": len(done),
+        "collision_rate": _rate(r["collision"] for r in done),
+        "violation_rate": _rate(r["ds_violations"] > 0 for r in done),
+        "clear_start_runs": len(clear),
+        "violation_rate_clear_start": _rate(r["ds_violations"] > 0 for r in clear),
+        "collision_rate_clear_start": _rate(r["collision"] for r in clear),
+        "violations_per_run": _mean(r["ds_violations"] for r in done),
+        "min_distance_mean_nm": float(mins.mean()) if mins.size else math.nan,
+        "min_distance_p05_nm": float(np.percentile(mins, 5)) if mins.size else math.nan,
+        "min_distance_min_nm": float(mins.min()) if mins.size else math.nan,
+        "final_deviation_mean_nm": _mean(abs(r["final_deviation_nm"]) for r in done
+                                         if r.get("final_deviation_nm") is not None),
+        "path_length_mean_nm": _mean(r.get("path_length_nm") for r in done),
+        "time_lost_mean_s": _mean(r.get("time_lost_s") for r in done),
+    }
+    for key, _ in CHECKS:
+        applicable = sum(r["colregs"][key]["applicable"] for r in done if "colregs" in r)
+        passed = sum(r["colregs"][key]["passed"] for r in done if "colregs" in r)
+        result[f"{key}_applicable"] = applicable
+        result[f"{key}_rate"] = passed / applicable if applicable else math.nan
+    assessed = sum(r["colregs"]["assessed"] for r in done if "colregs" in r)
+    compliant = sum(r["colregs"]["compliant"] for r in done if "colregs" in r)
+    result["colregs_assessed"] = assessed
+    result["colregs_compliance_rate"] = compliant / assessed if assessed else math.nan
+    return result
+
+
+def aggregate_table(records, behaviours, algorithms, clear_start: set | None = None) -> list[dict]:
+    return [aggregate(records, b, a, clear_start) for b in behaviours for a in algorithms]
+
+
+def paired(records, behaviour: str) -> dict:
+    """G against NG on the same situations under ``behaviour`` (both runs complete)."""
+    by = {}
+    for r in _complete(records):
+        if r["behaviour"] == behaviour:
+            by.setdefault(r["situation"], {})[r["algorithm"]] = r
+    pairs = [(v["G"], v["NG"]) for v in by.values() if "G" in v and "NG" in v]
+    if not pairs:
+        return {"pairs": 0}
+    dmin = np.array([g["min_distance_nm"] - n["min_distance_nm"] for g, n in pairs])
+    return {
+        "pairs": len(pairs),
+        "min_distance_gain_mean_nm": float(dmin.mean()),
+        "g_not_closer_fraction": float(np.mean(dmin >= -1e-6)),
+        "g_violation_only": int(sum(g["ds_violations"] > 0 and n["ds_violations"] == 0 for g, n in pairs)),
+        "ng_violation_only": int(sum(n["ds_violations"] > 0 and g["ds_violations"] == 0 for g, n in pairs)),
+        "deviation_extra_mean_nm": float(np.mean([abs(g["final_deviation_nm"]) - abs(n["final_deviation_nm"])
+                                                  for g, n in pairs])),
+        "time_lost_extra_mean_s": float(np.mean([g.get("time_lost_s", 0.0) - n.get("time_lost_s", 0.0)
+                                                 for g, n in pairs])),
+    }
+
+
+def _pct(x) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{100.0 * x:.1f} %"
+
+
+def _num(x, digits=2) -> str:
+    return "–" if x is None or not math.isfinite(x) else f"{x:.{digits}f}"
+
+
+def findings(table: list[dict], pairs: dict[str, dict]) -> list[str]:
+    """Plain sentences of what the measurements show, per behaviour, whichever way they go."""
+    cells = {(c["behaviour"], c["algorithm"]): c for c in table}
+    lines = []
+    for behaviour in dict.fromkeys(c["behaviour"] for c in table):
+        g, ng = cells.get((behaviour, "G")), cells.get((behaviour, "NG"))
+        if not g or not ng or not g["complete"] or not ng["complete"]:
+            continue
+        p = pairs.get(behaviour, {})
+        # the verdict from the paired runs (same situations), else from the rates
+        if p.get("pairs"):
+            dv = p["g_violation_only"] - p["ng_violation_only"]
+        else:
+            dv = g["violation_rate"] - ng["violation_rate"]
+        verdict = ("G is safer" if dv < 0 else "G is less safe" if dv > 0
+                   else "G and NG are equally safe by this measure")
+        text = (f"**{behaviour}**: {verdict}: D_s violated in {_pct(g['violation_rate'])} of G runs "
+                f"against {_pct(ng['violation_rate'])} of NG runs ({_pct(g['violation_rate_clear_start'])} "
+                f"against {_pct(ng['violation_rate_clear_start'])} of the {g['clear_start_runs']} situations "
+                f"that start clear of D_s); collisions (< 0.1 nm) "
+                f"{_pct(g['collision_rate'])} against {_pct(ng['collision_rate'])} "
+                f"({_pct(g['collision_rate_clear_start'])} against {_pct(ng['collision_rate_clear_start'])}); mean minimum "
+                f"distance {_num(g['min_distance_mean_nm'])} nm against {_num(ng['min_distance_mean_nm'])} nm "
+                f"(5th percentile {_num(g['min_distance_p05_nm'])} against {_num(ng['min_distance_p05_nm'])}).")
+        if p.get("pairs"):
+            text += (f" Paired on {p['pairs']} situations, G passes on average "
+                     f"{_num(p['min_distance_gain_mean_nm'])} nm "
+                     f"{'further' if p['min_distance_gain_mean_nm'] >= 0 else 'closer'}, is not closer "
+                     f"in {_pct(p['g_not_closer_fraction'])} of them; only G violates D_s in "
+                     f"{p['g_violation_only']}, only NG in {p['ng_violation_only']}.")
+        text += (f" Cost: mean final deviation {_num(g['final_deviation_mean_nm'])} nm against "
+                 f"{_num(ng['final_deviation_mean_nm'])} nm, time lost "
+                 f"{_num(g['time_lost_mean_s'] / 60.0, 1)} against {_num(ng['time_lost_mean_s'] / 60.0, 1)} min.")
+        lines.append(text)
+    return lines
+
+
+def table_csv(table: list[dict]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(table[0]), lineterminator="\n")
+    writer.writeheader()
+    for row in table:
+        writer.writerow({k: ("" if isinstance(v, float) and not math.isfinite(v) else v)
+                         for k, v in row.items()})
+    return buffer.getvalue()
+
+
+def runs_csv(records) -> str:
+    keys = ("run_id", "situation", "family", "algorithm", "behaviour", "targets", "complete",
+            "collision", "ds_violations", "min_distance_nm", "final_deviation_nm", "path_length_nm",
+            "time_lost_s", "decisions", "wall_time_s")
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=keys, extrasaction="ignore", lineterminator="\n")
+    writer.writeheader()
+    for r in records:
+        writer.writerow({k: r.get(k) for k in keys})
+    return buffer.getvalue()
+
+
+# -- figures ---------------------------------------------------------------------------------------
+def _grouped_bars(ax, table, behaviours, algorithms, key, scale=1.0, ylabel=""):
+    width = 0.8 / len(algorithms)
+    x = np.arange(len(behaviours))
+    cells = {(c["behaviour"], c["algorithm"]): c for c in table}
+    for i, algorithm in enumerate(algorithms):
+        values = [scale * cells[(b, algorithm)][key] for b in behaviours]
+        ax.bar(x + (i - (len(algorithms) - 1) / 2) * width, np.nan_to_num(values), width,
+               color=ALGORITHM_COLOURS.get(algorithm), label=algorithm)
+    ax.set_xticks(x, behaviours)
+    ax.set_ylabel(ylabel)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend()
+
+
+def write_figures(out: Path, records, table, behaviours, algorithms) -> list[Path]:
+    paths = [out / name for name in FIGURES]
+    fig, axes = new_figure(1, 2, figsize=(11, 4))
+    _grouped_bars(axes[0], table, behaviours, algorithms, "violation_rate", 100.0, "runs violating D_s (%)")
+    _grouped_bars(axes[1], table, behaviours, algorithms, "collision_rate", 100.0,
+                  "runs with a collision, < 0.1 nm (%)")
+    fig.suptitle("Safety of G and NG per target behaviour")
+    save_figure(fig, paths[0])
+
+    fig, ax = new_figure(figsize=(11, 4.5))
+    done = _complete(records)
+    positions, data, colours = [], [], []
+    for i, behaviour in enumerate(behaviours):
+        for j, algorithm in enumerate(algorithms):
+            values = [r["min_distance_nm"] for r in done
+                      if r["behaviour"] == behaviour and r["algorithm"] == algorithm]
+            positions.append(i + (j - (len(algorithms) - 1) / 2) * 0.35)
+            data.append(values or [math.nan])
+            colours.append(ALGORITHM_COLOURS.get(algorithm))
+    parts = ax.boxplot(data, positions=positions, widths=0.3, patch_artist=True, showfliers=True)
+    for patch, colour in zip(parts["boxes"], colours):
+        patch.set_facecolor(colour)
+        patch.set_alpha(0.6)
+    safe = {r.get("safe_distance_nm") for r in records} - {None}
+    ax.axhline(1.0 if not safe else min(safe), color="0.3", ls="--", lw=0.8, label="D_s")
+    ax.axhline(0.1, color="k", ls=":", lw=0.8, label="collision, 0.1 nm")
+    ax.set_xticks(range(len(behaviours)), behaviours)
+    ax.set_ylabel("minimum distance (nm)")
+    ax.set_title("Minimum own–target distance per run (" + ", ".join(
+        f"{a} {ALGORITHM_COLOURS.get(a, '').replace('tab:', '')}" for a in algorithms) + ")")
+    ax.legend(loc="upper right")
+    ax.grid(axis="y", alpha=0.3)
+    save_figure(fig, paths[1])
+
+    fig, axes = new_figure(1, 2, figsize=(11, 4))
+    _grouped_bars(axes[0], table, behaviours, algorithms, "final_deviation_mean_nm", 1.0,
+                  "mean final deviation (nm)")
+    _grouped_bars(axes[1], table, behaviours, algorithms, "time_lost_mean_s", 1.0 / 60.0,
+                  "mean time lost (min)")
+    fig.suptitle("What the safety costs")
+    save_figure(fig, paths[2])
+    return paths
+
+
+# -- the report ------------------------------------------------------------------------------------
+def _markdown_table(table) -> list[str]:
+    lines = ["| behaviour | algorithm | runs | D_s violated (clear start) | collisions (clear start) | min dist. mean / p5 / min (nm) | "
+             "final dev. (nm) | path (nm) | time lost (min) | COLREG compliant | "
+             + " | ".join(label for _, label in CHECKS) + " |",
+             "|" + "---|" * (10 + len(CHECKS))]
+    for c in table:
+        checks = " | ".join(f"{_pct(c[f'{key}_rate'])} of {c[f'{key}_applicable']}" for key, _ in CHECKS)
+        lines.append(
+            f"| {c['behaviour']} | {c['algorithm']} | {c['complete']}/{c['runs']} | {_pct(c['violation_rate'])} "
+            f"({_pct(c['violation_rate_clear_start'])}) | {_pct(c['collision_rate'])} "
+            f"({_pct(c['collision_rate_clear_start'])}) | {_num(c['min_distance_mean_nm'])} / {_num(c['min_distance_p05_nm'])} / "
+            f"{_num(c['min_distance_min_nm'])} | {_num(c['final_deviation_mean_nm'])} | "
+            f"{_num(c['path_length_mean_nm'], 1)} | {_num(c['time_lost_mean_s'] / 60.0, 1)} | "
+            f"{_pct(c['colregs_compliance_rate'])} of {c['colregs_assessed']} | {checks} |")
+    return lines
+
+
+def _family_table(records, behaviours, algorithms) -> list[str]:
+    families = sorted({r["family"] for r in records})
+    head = " | ".join(f"{b} {a}" for b in behaviours for a in algorithms)
+    lines = [f"| family (situations) | {head} |", "|" + "---|" * (1 + len(behaviours) * len(algorithms))]
+    done = _complete(records)
+    for family in families:
+        cells = []
+        for b in behaviours:
+            for a in algorithms:
+                rs = [r for r in done if r["family"] == family and r["behaviour"] == b and r["algorithm"] == a]
+                cells.append(_pct(_rate(r["ds_violations"] > 0 for r in rs)))
+        count = len({r["situation"] for r in records if r["family"] == family})
+        lines.append(f"| {family} ({count}) | " + " | ".join(cells) + " |")
+    return lines
+
+
+def write_report(out: Path, records, meta: dict) -> Path:
+    """``table.csv``, ``runs.csv``, the figures and ``BENCHMARK.md`` in ``out``."""
+    out = Path(out)
+    config = meta["config"]
+    behaviours = [b for b in config["behaviours"]]
+    algorithms = [a for a in config["algorithms"]]
+    starts = meta.get("initial_min_range_nm")
+    safe = config.get("safe_distance_nm", 1.0)
+    clear_start = None if starts is None else {name for name, d in starts.items() if d >= safe}
+    table = aggregate_table(records, behaviours, algorithms, clear_start)
+    pairs = {b: paired(records, b) for b in behaviours}
+    atomic_write_text(out / "table.csv", table_csv(table))
+    atomic_write_text(out / "runs.csv", runs_csv(records))
+    figures = write_figures(out, records, table, behaviours, algorithms) if _complete(records) else []
+    lines = [
+        "# Encounter benchmark: game (G) against non-game (NG) control per target behaviour", "",
+        f"Generated by `navgame benchmark` ({meta['label']} set): {meta['situations']} situations "
+        f"({', '.join(meta['families'])}) × {len(algorithms)} algorithms × {len(behaviours)} target "
+        f"behaviours = {meta['runs']} runs ({meta['executed']} run now, {meta['reused']} reused, "
+        f"{len(meta['failures'])} failed or incomplete) in {meta['wall_time_s']:.0f} s "
+        f"({meta['workers'] or 'scheduler'} Dask workers, {config['engine']} engine"
+        + (", report rebuilt from the run files" if meta.get("report_only") else "")
+        + (f"; runs made by navgame code {', '.join(meta['run_codes'])}" if meta.get("run_codes")
+           and meta["run_codes"] != ["None"] else "") + ").", "",
+        f"Own ship control for every run: strategy set {config['strategy_set']}, D_s "
+        f"{config['safe_distance_nm']} nm (+{config['safe_distance_margin_nm']} nm margin on predicted "
+        f"CPAs), T_s {config['safe_time_min']} min, t_s {config['decision_period_s']} s, decision horizon "
+        f"{config['decision_horizon_min']} min, fallback (b) `{config.get('fallback', 'game')}`. A collision is a closest approach below 0.1 nm; a "
+        "D_s violation a target passed closer than D_s. Final deviation is the own ship's cross-track "
+        "distance from its initial course line at the end. The ships keep their speed (the "
+        "controllers alter course only), so the path length is the same for every run of a "
+        "situation (speed × run time); the cost of a detour is the time lost: the time the own "
+        "ship would need, at its initial speed, to make good along its initial course line the "
+        "distance it fell behind a ship that never altered.", "",
+        "## What the numbers show", ""]
+    lines += [f"- {text}" for text in findings(table, pairs)] or ["- (no complete runs)"]
+    lines += ["", "## Per behaviour and algorithm", ""] + _markdown_table(table)
+    if clear_start is not None:
+        lines += ["", f"In parentheses: over the {len(clear_start)} of {len(starts)} situations whose "
+                  "targets all start at least D_s away (the others violate D_s at t = 0)."]
+    lines += ["", "COLREG checks are of the own ship towards each target whose encounter was assessed "
+              "(risk of collision within the assessment range; `navgame.models.colregs.assess_colregs`): "
+              "rate passed of applicable.", "",
+              "## D_s violation rate per situation family", ""] + _family_table(records, behaviours, algorithms)
+    if figures:
+        lines += ["", "## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figures]
+    if meta["failures"]:
+        lines += ["", "## Failed or incomplete runs", ""]
+        lines += [f"- `{rid}`: {why}" for rid, why in sorted(meta["failures"].items())]
+    lines += ["", "Per-run values: `runs.csv` and `runs/*.json`; the aggregate: `table.csv`.", ""]
+    path = out / "BENCHMARK.md"
+    atomic_write_text(path, "\n".join(lines))
+    return path

@@ -1,0 +1,300 @@
+"""Scenario files: TOML in the navigator's units, validated into frozen pydantic models.
+
+The format is docs/architecture.md §6. Units are in the key names (``speed_kn``, ``bearing_deg``,
+``distance_nm``, ``time_s``); conversion to SI happens when the system is built
+(:mod:`navgame.orchestration.scenario.wiring`). Every error names the file, the key and the rule,
+e.g. ``demo.toml: targets[2].bearing_deg: must be < 360 (got 400)``. Targets are counted
+from 1, like the article's k.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Literal, Optional
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from navgame.models.behaviour import BEHAVIOURS
+from navgame.models.game import ALGORITHMS, FALLBACKS, SELECTIONS
+from navgame.models.kinematics import position_from_range_bearing
+from navgame.models.strategies import MAX_STEPS, STRATEGY_SETS
+from navgame.models.units import deg_to_rad, nm_to_m
+
+from ..errors import ScenarioError
+
+__all__ = ["SEED_LIMIT", "Behaviour", "Control", "Manoeuvre", "OwnShip", "Scenario", "Sensors", "ShipOptions",
+           "Simulation", "Target", "Weights", "load_scenario", "packaged_scenario",
+           "scenario_from_dict"]
+
+#: ShipDynamics integrates with this fixed step; communication steps are whole multiples.
+SHIP_INTERNAL_STEP_S = 0.1
+#: Seeds go into the FMUs as an FMI Integer (32-bit signed): [0, 2^31).
+SEED_LIMIT = 2 ** 31
+#: Two ships closer than this at the start are "at the same position".
+MIN_INITIAL_SEPARATION_M = 1.0
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
+
+
+Angle = Annotated[float, Field(ge=0.0, lt=360.0)]
+Speed = Annotated[float, Field(ge=0.0, le=60.0)]
+
+
+class Manoeuvre(_Strict):
+    """A timed course order: at ``time_s`` the ship is ordered onto ``course_deg``."""
+
+    time_s: Annotated[float, Field(ge=0.0)]
+    course_deg: Angle
+
+
+class ShipOptions(_Strict):
+    """Per-ship model overrides (defaults: Mariner hull scaled to the ship's speed)."""
+
+    name: Optional[Annotated[str, Field(min_length=1, max_length=64)]] = None
+    nomoto_gain_per_s: Optional[Annotated[float, Field(gt=0.0, le=10.0)]] = None
+    nomoto_time_constant_s: Optional[Annotated[float, Field(gt=0.0, le=10000.0)]] = None
+    rudder_limit_deg: Optional[Annotated[float, Field(gt=0.0, le=90.0)]] = None
+    rudder_rate_limit_deg_s: Optional[Annotated[float, Field(gt=0.0, le=90.0)]] = None
+    autopilot_natural_frequency_rad_s: Optional[Annotated[float, Field(gt=0.0, le=10.0)]] = None
+    autopilot_damping: Optional[Annotated[float, Field(gt=0.0, le=10.0)]] = None
+    manoeuvres: list[Manoeuvre] = Field(default_factory=list)
+
+
+class OwnShip(ShipOptions):
+    speed_kn: Speed
+    course_deg: Angle
+
+
+BehaviourName = Literal[BEHAVIOURS]
+
+
+class Target(ShipOptions):
+    speed_kn: Speed
+    course_deg: Angle
+    distance_nm: Annotated[float, Field(gt=0.0, le=200.0)]
+    bearing_deg: Angle
+    #: this target's behaviour; default: ``[behaviour] kind`` when that table is given
+    behaviour: Optional[BehaviourName] = None
+
+
+class Behaviour(_Strict):
+    """How the targets steer (one ``TargetBehaviour`` FMU per target, see navgame.models.behaviour).
+
+    The target strategy set defaults to the ``[control]`` one (the game the own ship solves),
+    D_s, T_s and the weights likewise; without ``[control]`` to set E's ±60° in 5° steps, 1 nm,
+    6 min and the dense-traffic weights.
+    """
+
+    kind: BehaviourName = "keep-course"
+    decision_period_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 60.0
+    max_alteration_deg: Optional[Annotated[float, Field(ge=0.0, le=180.0)]] = None
+    alteration_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
+    assessment_range_nm: Annotated[float, Field(gt=0.0, le=100.0)] = 8.0
+    stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 2.0
+    random_mean_interval_s: Annotated[float, Field(gt=0.0, le=86400.0)] = 600.0
+
+    @model_validator(mode="after")
+    def _steps(self):
+        top, step = self.max_alteration_deg, self.alteration_step_deg
+        if (top is None) != (step is None):
+            raise ValueError("give both max_alteration_deg and alteration_step_deg, or neither")
+        if top is not None and top / step > MAX_STEPS:
+            raise ValueError(f"max_alteration_deg / alteration_step_deg = {top / step:g}: at most "
+                             f"{MAX_STEPS} steps")
+        return self
+
+
+class Simulation(_Strict):
+    stop_time_s: Annotated[float, Field(gt=0.0, le=10 * 86400.0)]
+    step_s: Annotated[float, Field(gt=0.0, le=600.0)] = 1.0
+    #: below 2^31: the FMUs take it as an FMI Integer (32-bit signed)
+    seed: Annotated[int, Field(ge=0, lt=SEED_LIMIT)] = 1
+
+    @model_validator(mode="after")
+    def _steps_align(self):
+        ratio = self.step_s / SHIP_INTERNAL_STEP_S
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(f"step_s = {self.step_s:g} must be a whole multiple of the ships' "
+                             f"internal step {SHIP_INTERNAL_STEP_S:g} s")
+        return self
+
+    @property
+    def n_steps(self) -> int:
+        """Number of communication steps (the stop time rounded up to a whole step)."""
+        return int(math.ceil(self.stop_time_s / self.step_s - 1e-9))
+
+
+class Weights(_Strict):
+    distance: Annotated[float, Field(ge=0.0, le=1.0)] = 0.4
+    time: Annotated[float, Field(ge=0.0, le=1.0)] = 0.4
+    range: Annotated[float, Field(ge=0.0, le=1.0)] = 0.5
+
+    @model_validator(mode="after")
+    def _not_all_zero(self):
+        if self.distance + self.time + self.range <= 0.0:
+            raise ValueError("at least one risk weight must be > 0")
+        return self
+
+
+class Control(_Strict):
+    algorithm: Literal[ALGORITHMS] = "G"
+    strategy_set: Optional[Literal[tuple(STRATEGY_SETS)]] = None
+    own_max_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
+    own_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
+    target_max_deg: Optional[Annotated[float, Field(ge=0.0, le=180.0)]] = None
+    target_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
+    selection: Literal[SELECTIONS] = "min-deviation"
+    #: fallback (b): "max-dcpa" (safety first, default) or "game" (docs/architecture.md §4), navgame.models.game
+    fallback: Literal[FALLBACKS] = "max-dcpa"
+    safe_distance_nm: Annotated[float, Field(gt=0.0, le=20.0)] = 1.0
+    safe_distance_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.0
+    safe_time_min: Annotated[float, Field(gt=0.0, le=240.0)] = 6.0
+    decision_period_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 60.0
+    decision_horizon_min: Annotated[float, Field(gt=0.0, le=600.0)] = 20.0
+    advance_time_s: Annotated[float, Field(ge=0.0, le=600.0)] = 0.0
+    weights: Weights = Field(default_factory=Weights)
+
+    @model_validator(mode="after")
+    def _one_strategy_source(self):
+        custom = [self.own_max_deg, self.own_step_deg, self.target_max_deg, self.target_step_deg]
+        if self.strategy_set is not None and any(v is not None for v in custom):
+            raise ValueError("give either strategy_set or own_max_deg/own_step_deg/"
+                             "target_max_deg/target_step_deg, not both")
+        if self.strategy_set is None and any(v is not None for v in custom) \
+                and not all(v is not None for v in custom):
+            raise ValueError("a custom strategy set needs all of own_max_deg, own_step_deg, "
+                             "target_max_deg, target_step_deg")
+        if self.strategy_set is None and all(v is None for v in custom):
+            object.__setattr__(self, "strategy_set", "E")
+        for side in ("own", "target"):
+            top, step = getattr(self, f"{side}_max_deg"), getattr(self, f"{side}_step_deg")
+            if top is not None and step is not None and top / step > MAX_STEPS:
+                raise ValueError(f"{side}_max_deg / {side}_step_deg = {top / step:g}: at most "
+                                 f"{MAX_STEPS} steps per progression")
+        return self
+
+
+class Sensors(_Strict):
+    """ARPA sensor errors: sigmas of zero-mean Gaussian noise and constant biases."""
+
+    log_sigma_kn: Optional[Annotated[float, Field(ge=0.0, le=10.0)]] = None
+    gyro_sigma_deg: Optional[Annotated[float, Field(ge=0.0, le=10.0)]] = None
+    radar_range_sigma_nm: Optional[Annotated[float, Field(ge=0.0, le=1.0)]] = None
+    radar_bearing_sigma_deg: Optional[Annotated[float, Field(ge=0.0, le=10.0)]] = None
+    log_bias_kn: Annotated[float, Field(ge=-10.0, le=10.0)] = 0.0
+    gyro_bias_deg: Annotated[float, Field(ge=-30.0, le=30.0)] = 0.0
+    range_bias_nm: Annotated[float, Field(ge=-1.0, le=1.0)] = 0.0
+    bearing_bias_deg: Annotated[float, Field(ge=-30.0, le=30.0)] = 0.0
+    target_course_bias_deg: Annotated[float, Field(ge=-30.0, le=30.0)] = 0.0
+    target_speed_bias_kn: Annotated[float, Field(ge=-10.0, le=10.0)] = 0.0
+    scan_period_s: Optional[Annotated[float, Field(ge=0.1, le=60.0)]] = None
+    max_range_nm: Optional[Annotated[float, Field(gt=0.0, le=96.0)]] = None
+
+
+class Scenario(_Strict):
+    title: Annotated[str, Field(min_length=1, max_length=200)]
+    simulation: Simulation
+    own_ship: OwnShip
+    targets: Annotated[list[Target], Field(min_length=1)]
+    control: Optional[Control] = None
+    sensors: Optional[Sensors] = None
+    behaviour: Optional[Behaviour] = None
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        if self.control is not None and self.own_ship.manoeuvres:
+            raise ValueError("own_ship.manoeuvres cannot be combined with [control]: the game "
+                             "controller steers the own ship")
+        for k, target in enumerate(self.targets, start=1):
+            if self.behaviour_of(k - 1) is not None and target.manoeuvres:
+                raise ValueError(f"targets[{k}].manoeuvres cannot be combined with a behaviour: "
+                                 "the TargetBehaviour component steers that target")
+        positions = [(0.0, 0.0, "own_ship")] + [
+            (*map(float, position_from_range_bearing(nm_to_m(t.distance_nm), deg_to_rad(t.bearing_deg))),
+             f"targets[{k}]") for k, t in enumerate(self.targets, start=1)]
+        for i, (n1, e1, name1) in enumerate(positions):
+            for n2, e2, name2 in positions[i + 1:]:
+                if math.hypot(n1 - n2, e1 - e2) < MIN_INITIAL_SEPARATION_M:
+                    raise ValueError(f"{name1} and {name2} start at the same position")
+        return self
+
+    def behaviour_of(self, index: int) -> str | None:
+        """Behaviour of target ``index`` (0-based), or None when no component steers it."""
+        own = self.targets[index].behaviour
+        if own is not None:
+            return own
+        return None if self.behaviour is None else self.behaviour.kind
+
+    def target_names(self) -> list[str]:
+        return [t.name or f"target_{k}" for k, t in enumerate(self.targets, start=1)]
+
+
+def _format_location(loc: tuple) -> str:
+    """Pydantic location -> ``targets[2].speed_kn`` (list indices shown from 1)."""
+    text = ""
+    for part in loc:
+        if isinstance(part, int):
+            text += f"[{part + 1}]"
+        else:
+            text += ("." if text else "") + str(part)
+    return text
+
+
+def _format_rule(error: dict) -> str:
+    msg = error["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        return "unknown key (not part of the scenario format)"
+    if kind == "missing":
+        return "missing required key"
+    given = error.get("input")
+    if kind not in ("model_type",) and not isinstance(given, (dict, list)):
+        msg += f" (got {given!r})"
+    return msg
+
+
+def scenario_from_dict(data: dict, source: str | Path = "<scenario>") -> Scenario:
+    """Validate parsed TOML data; raise :class:`ScenarioError` naming source, key and rule."""
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as exc:
+        errors = exc.errors(include_url=False)
+        first = errors[0]
+        key = _format_location(tuple(first["loc"])) or None
+        rule = _format_rule(first)
+        if len(errors) > 1:
+            rule += f" [and {len(errors) - 1} more problem(s)]"
+        raise ScenarioError(source, key, rule) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file."""
+    path = Path(path)
+    if not path.exists():
+        raise ScenarioError(path, None, "file not found")
+    if path.is_dir():
+        raise ScenarioError(path, None, "is a directory, expected a scenario .toml file")
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(path, None, f"cannot be read: {exc.strerror}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(path, None, f"is not UTF-8 text (byte {exc.start})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(path, None, f"TOML syntax error: {exc}") from None
+    return scenario_from_dict(data, path)
+
+
+def packaged_scenario(name: str) -> Path:
+    """Path of a scenario shipped with navgame (``navgame.scenarios``)."""
+    from importlib import resources
+    return Path(str(resources.files("navgame.scenarios").joinpath(name)))

@@ -1,0 +1,309 @@
+"""``navgame benchmark``: G against NG when the targets do not do what the own ship expects.
+
+Every situation of the encounter catalogue (:mod:`navgame.orchestration.studies.encounters`: standard
+single encounters, multi-ship situations, trafficgen situations) is run for each algorithm
+(G, NG) under each target behaviour (:data:`navgame.models.behaviour.BEHAVIOURS`: one
+``TargetBehaviour`` FMU per target). The own ship's control is the same for every run
+(:class:`BenchmarkConfig`: strategy set E, D_s 1 nm, T_s 6 min, t_s 60 s, horizon 20 min).
+
+Per run (:func:`run_metrics`): collision (closest approach < :data:`COLLISION_DISTANCE_NM`),
+D_s violations, minimum distance, final deviation, path length and time lost against the
+initial course line (:mod:`navgame.models.compliance`), and the own ship's COLREG compliance
+towards each target (:func:`navgame.models.compliance.assess_colregs`). Every run is one Dask task
+(:mod:`navgame.orchestration.studies.dask_sweep`) writing ``DIR/runs/<run_id>.json`` atomically; a run
+whose file exists with the same fingerprint (its scenario, the engine and the code behind a
+run: :func:`run_fingerprint`) is not run again, so an interrupted benchmark restarted on the same ``DIR`` only runs what is
+missing. The aggregate table, figures and ``BENCHMARK.md`` are written by
+:mod:`navgame.orchestration.reports.benchmark`.
+
+Targets' timed manoeuvres (waypoint routes of imported situations) are dropped: the behaviour
+component steers them, starting from their initial course.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import os
+import socket
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from navgame.models.behaviour import BEHAVIOURS
+from navgame.models.colregs import assess_colregs, path_length, time_lost
+from navgame.models.game import FALLBACKS
+from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
+
+from ..errors import InvalidInputError
+from ..files import atomic_write_text
+from ..runs.results import summarise
+from ..scenario.model import SEED_LIMIT, scenario_from_dict
+from ..scenario.wiring import OWN
+from . import store
+from .dask_sweep import DEFAULT_RETRIES, Task, run_recorded_tasks
+
+__all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_MODULES",
+           "benchmark_scenario", "BenchmarkConfig", "BenchmarkResult", "BenchmarkRun",
+           "colregs_counts", "execute_run", "run_benchmark", "run_fingerprint", "run_metrics",
+           "run_specs", "situation_seed"]
+
+RUN_FORMAT = "navgame-benchmark-run-2"
+#: What a benchmark run's result depends on besides models/ and fmus/ (import names).
+RUN_MODULES = store.RUN_MODULES + ("navgame.orchestration.studies.benchmark",
+                                   "navgame.orchestration.studies.encounters")
+#: A closest approach below this is a collision (the issue's definition).
+COLLISION_DISTANCE_NM = 0.1
+ALGORITHMS = ("G", "NG")
+ENGINES = ("inprocess", "fmu")
+
+
+@dataclass(frozen=True)
+class BenchmarkConfig:
+    """What is run: algorithms × behaviours on the situations, and the own ship's control."""
+
+    algorithms: tuple[str, ...] = ALGORITHMS
+    behaviours: tuple[str, ...] = BEHAVIOURS
+    strategy_set: str = "E"
+    safe_distance_nm: float = 1.0
+    safe_distance_margin_nm: float = 0.05
+    safe_time_min: float = 6.0
+    decision_period_s: float = 60.0
+    decision_horizon_min: float = 20.0
+    fallback: str = "max-dcpa"
+    seed: int = 1
+    engine: str = "inprocess"
+    retries: int = DEFAULT_RETRIES
+
+    def __post_init__(self):
+        for name, values, allowed in (("--algorithms", self.algorithms, ALGORITHMS),
+                                      ("--behaviours", self.behaviours, BEHAVIOURS)):
+            unknown = [v for v in values if v not in allowed]
+            if unknown or not values:
+                raise InvalidInputError(f"{name} {','.join(values) or '(empty)'}: each must be one of "
+                                        f"{', '.join(allowed)}")
+        if self.fallback not in FALLBACKS:
+            raise InvalidInputError(f"--fallback {self.fallback}: must be one of {', '.join(FALLBACKS)}")
+        if self.engine not in ENGINES:
+            raise InvalidInputError(f"--engine {self.engine}: must be one of {', '.join(ENGINES)}")
+        if not 0 <= self.seed < SEED_LIMIT:
+            raise InvalidInputError(f"--seed {self.seed}: must be in [0, 2^31)")
+        if self.retries < 0:
+            raise InvalidInputError(f"--retries {self.retries}: must be >= 0")
+
+    def control_table(self, algorithm: str) -> dict:
+        return {"algorithm": algorithm, "strategy_set": self.strategy_set,
+                "safe_distance_nm": self.safe_distance_nm,
+                "safe_distance_margin_nm": self.safe_distance_margin_nm,
+                "safe_time_min": self.safe_time_min, "decision_period_s": self.decision_period_s,
+                "decision_horizon_min": self.decision_horizon_min, "fallback": self.fallback}
+
+
+@dataclass(frozen=True)
+class BenchmarkRun:
+    """One benchmark run: a situation under one algorithm and one target behaviour."""
+
+    run_id: str
+    situation: str
+    family: str
+    algorithm: str
+    behaviour: str
+    scenario: dict = field(hash=False, compare=False)
+
+
+def situation_seed(base_seed: int, name: str) -> int:
+    """A per-situation scenario seed (so random targets differ between situations), from a hash."""
+    digest = hashlib.sha256(f"{int(base_seed)}:{name}".encode()).digest()
+    return int.from_bytes(digest[:4], "little") >> 1       # 31 bits: an FMI Integer
+
+
+def benchmark_scenario(data: dict, config: BenchmarkConfig, algorithm: str, behaviour: str,
+                       name: str) -> dict:
+    """The scenario dict of one run: the situation with control, behaviour and seed added."""
+    scenario = copy.deepcopy(data)
+    scenario["control"] = config.control_table(algorithm)
+    scenario["behaviour"] = {"kind": behaviour, "decision_period_s": config.decision_period_s}
+    scenario.setdefault("simulation", {})["seed"] = situation_seed(config.seed, name)
+    for target in scenario.get("targets", []):
+        target.pop("manoeuvres", None)
+        target.pop("behaviour", None)
+    scenario.get("own_ship", {}).pop("manoeuvres", None)
+    return scenario
+
+
+def run_specs(situations, config: BenchmarkConfig) -> list[BenchmarkRun]:
+    """Every (situation, algorithm, behaviour) run, validated before anything runs."""
+    specs = []
+    for situation in situations:
+        for behaviour in config.behaviours:
+            for algorithm in config.algorithms:
+                data = benchmark_scenario(situation.data, config, algorithm, behaviour, situation.name)
+                scenario_from_dict(data, f"benchmark situation {situation.name}")   # fail early
+                specs.append(BenchmarkRun(f"{situation.name}__{algorithm}__{behaviour}", situation.name,
+                                     situation.family, algorithm, behaviour, data))
+    return specs
+
+
+# -- one run -------------------------------------------------------------------------------------
+def colregs_counts(assessments) -> dict:
+    """Applicable and passed COLREG checks over a run's targets."""
+    counts = {}
+    for key in ("starboard_when_give_way", "no_port_for_starboard_bow", "stood_on"):
+        values = [getattr(a, key) for a in assessments if getattr(a, key) is not None]
+        counts[key] = {"applicable": len(values), "passed": int(sum(bool(v) for v in values))}
+    assessed = [a for a in assessments if int(a.encounter) != 0]
+    counts["encounters"] = [int(a.encounter) for a in assessments]
+    counts["assessed"] = len(assessed)
+    counts["compliant"] = int(sum(bool(a.compliant) for a in assessed))
+    return counts
+
+
+def run_metrics(scenario, recording) -> dict:
+    """The benchmark's per-run metrics from a recording (see the module docstring)."""
+    names = scenario.target_names()
+    t = recording.times
+    own_n, own_e = recording.column(f"{OWN}.north"), recording.column(f"{OWN}.east")
+    own_c, own_v = recording.column(f"{OWN}.course"), recording.column(f"{OWN}.speed_over_ground")
+    course0 = deg_to_rad(scenario.own_ship.course_deg)
+    speed0 = knots_to_mps(scenario.own_ship.speed_kn)
+    safe = nm_to_m(scenario.control.safe_distance_nm)
+    assessments = []
+    for name, target in zip(names, scenario.targets):
+        n, e = recording.column(f"{name}.north"), recording.column(f"{name}.east")
+        c = recording.column(f"{name}.course")
+        v = np.full_like(n, knots_to_mps(target.speed_kn))
+        assessments.append(assess_colregs(t, own_n, own_e, own_c, own_v, n, e, c, v, safe,
+                                          own_plan=(course0, speed0)))
+    return {
+        "path_length_nm": float(m_to_nm(path_length(own_n, own_e))),
+        "time_lost_s": float(time_lost(t, own_n, own_e, course0, speed0)) if speed0 > 0 else 0.0,
+        "colregs": colregs_counts(assessments),
+    }
+
+
+def execute_run(spec: BenchmarkRun, runs_dir: str, fingerprint: str, engine: str, code: str) -> dict:
+    """Task body (runs on a Dask worker): simulate, measure, write the run file."""
+    from ..runs.run import RunOptions, simulate
+    scenario = scenario_from_dict(spec.scenario, f"benchmark run {spec.run_id}")
+    recording, wall = simulate(scenario, RunOptions(engine=engine, progress=False), label=spec.run_id)
+    summary = summarise(scenario, spec.run_id, recording, engine, wall)
+    record = {"format": RUN_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint,
+              "code": code,
+              "situation": spec.situation, "family": spec.family, "algorithm": spec.algorithm,
+              "behaviour": spec.behaviour, "targets": len(scenario.targets),
+              **{key: summary[key] for key in ("complete", "error", "min_distance_nm",
+                                               "min_distance_by_target_nm", "ds_violations",
+                                               "final_deviation_nm", "decisions", "sim_time_s",
+                                               "wall_time_s", "engine", "all_targets_clear",
+                                               "back_on_course", "safe_distance_nm") if key in summary}}
+    record["collision"] = (None if summary["min_distance_nm"] is None
+                           else bool(summary["min_distance_nm"] < COLLISION_DISTANCE_NM))
+    if recording.rows > 1:
+        record.update(run_metrics(scenario, recording))
+    record["worker"] = {"host": socket.gethostname(), "pid": os.getpid()}
+    store.write_run_file(Path(runs_dir), record)
+    return record
+
+
+# -- the benchmark ---------------------------------------------------------------------------------
+@dataclass
+class BenchmarkResult:
+    records: list[dict]
+    runs_total: int
+    runs_reused: int
+    runs_executed: int
+    failures: dict[str, str]
+    wall_time_s: float
+
+
+def run_fingerprint(spec: BenchmarkRun, engine: str, code: str) -> str:
+    """Hash of what determines one run's result: its scenario, the engine and the code. A run
+    file is reused when its fingerprint matches, whatever else the invocation changes."""
+    text = json.dumps({"format": RUN_FORMAT, "scenario": spec.scenario, "engine": engine},
+                      sort_keys=True)
+    return hashlib.sha256(f"{text}:{code}".encode()).hexdigest()[:16]
+
+
+def _open_out(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {out}: exists and is not a directory")
+    marker = out / "benchmark.json"
+    if out.is_dir() and any(out.iterdir()) and not marker.exists():
+        raise InvalidInputError(f"--out {out}: exists and holds something other than a navgame "
+                                "benchmark; choose another directory")
+
+
+def _progress(total: int, initial: int, enabled: bool):
+    if not enabled:
+        return lambda outcome: None, lambda: None
+    from tqdm import tqdm
+    bar = tqdm(total=total, initial=initial, unit="run", desc="benchmark", mininterval=0.5)
+    return (lambda outcome: bar.update(1)), bar.close
+
+
+def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = None, *,
+                  scheduler: str | None = None, workers: int = 2, progress: bool = True,
+                  label: str = "full", report_only: bool = False) -> BenchmarkResult:
+    """Run (or finish) the benchmark of ``situations`` into ``out`` and write the report.
+
+    ``report_only`` runs nothing: the report is rebuilt from the run files in ``out/runs``
+    whatever code made them (their code fingerprints are listed in ``benchmark.json``).
+    """
+    start = time.perf_counter()
+    config = config or BenchmarkConfig()
+    if not situations:
+        raise InvalidInputError("the benchmark has no situations to run")
+    specs = run_specs(situations, config)
+    out = Path(out)
+    _open_out(out)
+    code = store.code_fingerprint(RUN_MODULES)
+    expected = {s.run_id: run_fingerprint(s, config.engine, code) for s in specs}
+    runs_dir = out / "runs"
+    if report_only:
+        if not runs_dir.is_dir():
+            raise InvalidInputError(f"--out {out}: holds no benchmark runs to report on")
+        records = store.read_runs(runs_dir, RUN_FORMAT, expected)
+    else:
+        runs_dir.mkdir(parents=True, exist_ok=True)
+        records = store.read_runs(runs_dir, RUN_FORMAT, expected, fingerprint=expected)
+    reused = len(records)
+    pending = [s for s in specs if s.run_id not in records]
+    failures: dict[str, str] = {}
+    if pending and report_only:
+        failures.update({s.run_id: "no run file (--report-only runs nothing)" for s in pending})
+        pending = []
+    if pending:
+        if config.engine == "fmu" and scheduler is None:
+            from navgame.fmus.builder import DEFAULT_MAX_TARGETS
+
+            from ..cosim.fmu_cache import ensure_fmus
+            ensure_fmus(DEFAULT_MAX_TARGETS)
+        tasks = [Task(f"navgame-benchmark-{expected[s.run_id]}-{s.run_id}", execute_run,
+                      (s, str(runs_dir.resolve()), expected[s.run_id], config.engine, code))
+                 for s in pending]
+        update, close = _progress(len(specs), reused, progress)
+        try:
+            run_recorded_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)},
+                               runs_dir, store.write_run_file, scheduler, workers, config.retries, update,
+                               records, failures)
+        finally:
+            close()
+    failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()
+                     if not rec.get("complete")})
+    ordered = [records[s.run_id] for s in specs if s.run_id in records]
+    wall = time.perf_counter() - start
+    meta = {"label": label, "situations": len(situations), "runs": len(specs),
+            "executed": len(pending), "reused": reused, "failures": failures,
+            "workers": None if scheduler else workers, "scheduler": scheduler,
+            "config": asdict(config), "code": code, "report_only": report_only,
+            "run_codes": sorted({str(r.get("code")) for r in ordered}),
+            "wall_time_s": round(wall, 2),
+            "families": sorted({s.family for s in situations}),
+            "initial_min_range_nm": {s.name: min(t["distance_nm"] for t in s.data["targets"])
+                                     for s in situations}}
+    from ..reports.benchmark import write_report
+    write_report(out, ordered, meta)
+    atomic_write_text(out / "benchmark.json", json.dumps(meta, indent=2) + "\n")
+    return BenchmarkResult(ordered, len(specs), reused, len(pending), failures, wall)

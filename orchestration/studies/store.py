@@ -1,0 +1,98 @@
+"""The studies' run files and the fingerprint of the code behind a run.
+
+A sweep (sensitivity, benchmark) writes one JSON record per run, ``runs/<run_id>.json``,
+atomically, from the Dask task that ran it. A record carries its ``format`` (bumped when the
+content of a record changes meaning) and a ``fingerprint`` of everything that determines the
+run's result, so a restarted sweep reuses exactly the records that are still valid and runs the
+rest (:func:`read_runs`).
+
+:func:`code_fingerprint` hashes the code behind a run: ``models/`` and ``fmus/`` as the FMU cache
+hashes them (with the pythonfmu version), and the source of the orchestration modules or
+packages it is given, found by their import names. A name that does not resolve to source is an
+error, not an empty string: after a move, a stale list must fail loudly rather than silently stop
+invalidating cached runs.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import json
+from pathlib import Path
+from typing import Iterable, Mapping
+
+from ..files import atomic_write_text
+
+__all__ = ["RUN_MODULES", "code_fingerprint", "module_sources", "read_runs", "write_run_file"]
+
+#: What one run's result depends on besides models/ and fmus/: scenario -> system -> master.
+RUN_MODULES = ("navgame.orchestration.scenario", "navgame.orchestration.cosim",
+               "navgame.orchestration.runs")
+
+
+def module_sources(name: str) -> list[Path]:
+    """The source files of module or package ``name`` (a package: every ``.py`` below it).
+
+    ``LookupError`` when ``name`` does not resolve to source files.
+    """
+    try:
+        spec = importlib.util.find_spec(name)
+    except ModuleNotFoundError:
+        spec = None
+    if spec is None:
+        raise LookupError(f"code fingerprint: no module {name!r}")
+    if spec.submodule_search_locations:
+        files = sorted(p for location in spec.submodule_search_locations
+                       for p in Path(location).rglob("*.py"))
+    else:
+        files = [Path(spec.origin)] if spec.origin and spec.origin.endswith(".py") else []
+    if not files or not all(p.is_file() for p in files):
+        raise LookupError(f"code fingerprint: module {name!r} has no source files")
+    return files
+
+
+def code_fingerprint(modules: Iterable[str] = RUN_MODULES) -> str:
+    """Hash of the code behind a run: models/ and fmus/ (as the FMU cache hashes them) and the
+    source of ``modules`` (import names of modules or packages)."""
+    from ..cosim.fmu_cache import source_fingerprint
+    digest = hashlib.sha256(source_fingerprint(0).encode())
+    for name in modules:
+        for path in module_sources(name):
+            digest.update(f"{name}:{path.name}\0".encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def write_run_file(runs_dir: Path, record: dict) -> Path:
+    """Write ``runs_dir/<run_id>.json`` atomically."""
+    path = Path(runs_dir) / f"{record['run_id']}.json"
+    atomic_write_text(path, json.dumps(record, indent=2) + "\n")
+    return path
+
+
+def read_runs(runs_dir: Path, run_format: str, run_ids: Iterable[str] | None = None,
+              fingerprint: str | Mapping[str, str] | None = None) -> dict[str, dict]:
+    """The valid run records of ``runs_dir``, by run id.
+
+    A record is valid when its file is readable JSON of ``run_format`` whose ``run_id`` is the
+    file's name, and (when ``fingerprint`` is given) whose fingerprint is ``fingerprint`` (one for
+    all) or ``fingerprint[run_id]``. ``run_ids`` limits the search; by default every file counts.
+    """
+    runs_dir = Path(runs_dir)
+    if not runs_dir.is_dir():
+        return {}
+    ids = sorted(p.stem for p in runs_dir.glob("*.json")) if run_ids is None else list(run_ids)
+    found = {}
+    for run_id in ids:
+        try:
+            record = json.loads((runs_dir / f"{run_id}.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if not (isinstance(record, dict) and record.get("format") == run_format
+                and record.get("run_id") == run_id):
+            continue
+        if fingerprint is not None:
+            wanted = fingerprint if isinstance(fingerprint, str) else fingerprint.get(run_id)
+            if record.get("fingerprint") != wanted:
+                continue
+        found[run_id] = record
+    return found
