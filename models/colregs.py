@@ -75,9 +75,6 @@ from .kinematics import cpa
 from .metrics import angle_difference
 from .units import nm_to_m
 
-#: 112.5 deg: a relative bearing with a larger magnitude is more than 22.5 deg abaft the beam
-#: (Rule 13(b)); with the default ``overtaking_sector`` of 67.5 deg this is ``pi - 67.5 deg``.
-ABAFT_THE_BEAM_LIMIT = math.radians(112.5)
 #: The beam: "forward of the beam" (Rule 19(d)(i)) is a relative bearing below this.
 BEAM = math.radians(90.0)
 #: ``|beta - alpha|`` (rad) at or below this counts as 0 (exactly reciprocal courses, passing

@@ -127,8 +127,6 @@ class TrackStatus(IntEnum):
     LOST = 4
 
 
-#: Statuses whose slot carries estimates (the others report zeros).
-ACTIVE_STATUSES = (TrackStatus.ACQUIRING, TrackStatus.TRACKED, TrackStatus.COASTING)
 # Plain-int codes for the array code (an IntEnum member lookup costs ~1 us).
 _ACQUIRING, _TRACKED, _COASTING, _LOST = (int(TrackStatus.ACQUIRING), int(TrackStatus.TRACKED),
                                           int(TrackStatus.COASTING), int(TrackStatus.LOST))
