@@ -1,6 +1,6 @@
 """The batched Kalman filter against filterpy's ``KalmanFilter`` (the reference).
 
-:class:`navgame.models.tracking.BatchedKalmanFilter` steps every track slot at once on stacked
+:class:`navgame.models.kalman.BatchedKalmanFilter` steps every track slot at once on stacked
 arrays. Here it is driven side by side with one filterpy ``KalmanFilter`` per slot (built in
 this file, not through navgame's reference backend) on seeded random sequences: per-slot
 ``dt``, random detections and misses (``update(None)``), filters started and dropped at random
@@ -8,7 +8,7 @@ this file, not through navgame's reference backend) on seeded random sequences: 
 against ``"filterpy"``: same statuses, same estimates.
 
 ``python tests/crosscheck/test_batched_kf_vs_filterpy.py`` measures the cost of one radar scan of
-14 targets with both backends (the numbers quoted in the docstring of models/tracking.py).
+14 targets with both backends (the numbers quoted in the docstring of models/kalman.py).
 """
 from __future__ import annotations
 
@@ -21,9 +21,10 @@ import pytest
 from filterpy.common import Q_continuous_white_noise
 from filterpy.kalman import KalmanFilter
 
+from navgame.models.kalman import (CV_MEASUREMENT, BatchedKalmanFilter, cv_process_noise,
+                                   cv_transition)
 from navgame.models.sensors import SensorParameters
-from navgame.models.tracking import (CV_MEASUREMENT, ArpaTracker, BatchedKalmanFilter, ShipFix,
-                                     TrackStatus, cv_process_noise, cv_transition)
+from navgame.models.tracking import ArpaTracker, ShipFix, TrackStatus
 from navgame.models.units import knots_to_mps, nm_to_m
 
 TOLERANCE = 1e-9     # relative, on x and P

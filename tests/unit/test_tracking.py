@@ -7,11 +7,10 @@ import numpy as np
 import pytest
 
 import navgame.models.tracking as tracking
+from navgame.models.kalman import converted_measurement_covariance, cv_process_noise, cv_transition
 from navgame.models.kinematics import course_speed, cpa, dcpa_tcpa, range_bearing, velocity
 from navgame.models.sensors import SensorParameters
-from navgame.models.tracking import (ArpaTracker, ShipFix, TrackerParameters, TrackStatus,
-                                     converted_measurement_covariance, cv_process_noise,
-                                     cv_transition)
+from navgame.models.tracking import ArpaTracker, ShipFix, TrackerParameters, TrackStatus
 from navgame.models.units import knots_to_mps, nm_to_m, wrap_to_pi
 
 NOISE_FREE = SensorParameters(range_sigma=0.0, bearing_sigma=0.0, gyro_sigma=0.0, log_sigma=0.0)
