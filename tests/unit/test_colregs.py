@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from navgame.models.colregs import (ColregAssessment, Encounter, assess_colregs, classify_encounter,
-                                    classify_encounters, give_way_alteration, gives_way,
-                                    path_length, stands_on, time_lost)
+from navgame.models.colregs import (Encounter, classify_encounter, classify_encounters,
+                                    give_way_alteration, gives_way, stands_on)
+from navgame.models.compliance import ColregAssessment, assess_colregs, path_length, time_lost
 from navgame.models.kinematics import cpa
 from navgame.models.units import knots_to_mps, nm_to_m
 
