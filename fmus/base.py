@@ -35,7 +35,7 @@ from xml.etree.ElementTree import Element, SubElement
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.enums import Fmi2Initial
-from pythonfmu.variables import Boolean, Integer, Real
+from pythonfmu.variables import Real
 
 # unit name -> (SI base-unit exponents, display units {name: (factor, offset)})
 # display value = factor * SI value + offset (FMI 2.0 §2.2.2).
