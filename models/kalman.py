@@ -26,13 +26,9 @@ Implementations
     ``KalmanFilter``, one per slot, stays available as the reference
     (``ArpaTracker(..., filter_backend="filterpy")``, :class:`FilterpyKalmanFilters`);
     ``tests/crosscheck/test_batched_kf_vs_filterpy.py`` shows that both give the same tracks to
-    1e-9 (the Table 1 co-simulation records the same time series to the bit). Why batched: on one radar scan of the 14 targets of
-    Lisowski's Table 1 (13.4 tracks on average over 3600 s, capacity 20) the filters' predict
-    and update took 530-660 us with filterpy (40-50 us per track, almost all of it per-call
-    Python overhead on 4x4 matrices) and 65-90 us batched (7.3-8.1x); the whole scan with
-    radar, track management and the per-scan part of the picture 710-880 us against
-    200-275 us (3.2-3.6x). Measured in three runs of
-    ``python tests/crosscheck/test_batched_kf_vs_filterpy.py`` on a shared 2-core machine.
+    1e-9 (the Table 1 co-simulation records the same time series to the bit). Why batched:
+    filterpy's cost per track is almost all per-call Python overhead on 4x4 matrices, which the
+    batched filter pays once per scan for all slots (the timings are in docs/measurements.md).
 """
 from __future__ import annotations
 
@@ -118,8 +114,7 @@ def inverse_2x2(S: np.ndarray) -> np.ndarray:
 
     The innovation-covariance inverse of both backends (the batched filter's, and filterpy's
     ``KalmanFilter.inv`` hook in the reference), so that they differ only in how the matrix
-    products are stacked; also cheaper than ``numpy.linalg.inv`` (measured 10 us against 13 us
-    for 20 stacked 2x2, 5.6 us against 7.5 us for one).
+    products are stacked; also cheaper than ``numpy.linalg.inv`` (docs/measurements.md).
 
     >>> inverse_2x2(np.array([[[4.0, 2.0], [2.0, 2.0]]]))
     array([[[ 0.5, -0.5],
@@ -133,7 +128,7 @@ def inverse_2x2(S: np.ndarray) -> np.ndarray:
 
 def _transpose(A: np.ndarray) -> np.ndarray:
     """``A^T`` of every matrix of a stack, C-contiguous (``matmul`` of a stack with a
-    transposed view takes a slow path: measured 13 us against 6 us for ``F P F^T``, 20 slots)."""
+    transposed view takes a slower path, docs/measurements.md)."""
     return np.ascontiguousarray(np.swapaxes(A, -1, -2))
 
 
