@@ -2,7 +2,7 @@
 
 The numerics are :class:`navgame.models.ship.NomotoShip`; this slave only maps FMI variables
 onto it. Every parameter is SI; ``nomoto_gain``/``nomoto_time_constant`` at their default 0 mean
-"scale the Mariner hull to ``speed``" (DESIGN.md §4).
+"scale the Mariner hull to ``speed``" (docs/architecture.md §4).
 """
 from __future__ import annotations
 

@@ -2,10 +2,10 @@
 
 Pure numerics for Rules 8 and 13–17 of the International Regulations for Preventing Collisions
 at Sea (COLREG 1972) between two power-driven vessels in sight of one another, in the frame and
-units of DESIGN.md §3: positions ``north``, ``east`` (m), courses and bearings clockwise from
-north (rad), speeds (m/s), alterations positive to starboard. A ship's heading is taken equal to
-its course over ground (no leeway or drift angle). Whether a recorded run complied with these
-rules is assessed by :mod:`navgame.models.compliance`.
+units of docs/architecture.md §3: positions ``north``, ``east`` (m), courses and bearings
+clockwise from north (rad), speeds (m/s), alterations positive to starboard. A ship's heading is
+taken equal to its course over ground (no leeway or drift angle). Whether a recorded run
+complied with these rules is assessed by :mod:`navgame.models.compliance`.
 
 **Relative bearings.** With ``B`` the true bearing of the other vessel from this one,
 

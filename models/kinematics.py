@@ -7,9 +7,9 @@ east components), the relative position and velocity are ``p = pk - p0``, ``v = 
     TCPA = -(p . v) / |v|^2
     DCPA = |p + v TCPA|
 
-Defined cases, both meaning "the distance never gets smaller than now" (DESIGN.md §4): when
-``|v|`` is (numerically) zero, and when ``TCPA < 0`` (the target recedes), ``DCPA = |p|`` and
-``TCPA = 0``. No infinity or NaN leaves these functions for finite input.
+Defined cases, both meaning "the distance never gets smaller than now" (docs/architecture.md
+§4): when ``|v|`` is (numerically) zero, and when ``TCPA < 0`` (the target recedes),
+``DCPA = |p|`` and ``TCPA = 0``. No infinity or NaN leaves these functions for finite input.
 
 All functions broadcast over numpy arrays, so the risk matrix of a decision (own strategies x
 targets x target strategies) is one call.

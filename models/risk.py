@@ -2,7 +2,7 @@
 
 The collision risk of the own ship and target k is the author's mean-square reference measure of
 the current situation ``CS(D_min^k, T_min^k, D_k)`` against the safe situation ``SS(D_s, T_s)``
-(Lisowski 2023, eq. 6; DESIGN.md §4)::
+(Lisowski 2023, eq. 6; docs/architecture.md §4)::
 
     r_k = [ c_d (DCPA/D_s)^2 + c_t (TCPA/T_s)^2 + c (D_k/D_s)^2 ]^(-1/2)
 
@@ -14,8 +14,8 @@ The risk matrix ``R[r_k(Δψ₀ⁱ, Δψₖʲ)]`` has one row per own strategy a
 (target k, target strategy j). Entry (i, (k, j)) is ``r_k`` with the own ship on
 ``ψ_ref + Δψ₀ⁱ`` and target k on ``ψ_k + Δψₖʲ``, DCPA and TCPA computed for that pair with
 :func:`navgame.models.kinematics.dcpa_tcpa`, broadcast over own strategies × targets × target
-strategies in one call. Every tracked target counts for every pair (DESIGN.md §4 step 1): a
-target that recedes under a pair has DCPA = its present range and TCPA = 0.
+strategies in one call. Every tracked target counts for every pair (docs/architecture.md §4
+step 1): a target that recedes under a pair has DCPA = its present range and TCPA = 0.
 
 >>> round(float(collision_risk(1852.0, 360.0, 1852.0, 1852.0, 360.0)), 6)   # [0.4+0.4+0.5]^-1/2
 0.877058
@@ -210,8 +210,9 @@ def risk_matrix(situation: TrackedSituation, strategies: StrategySet, reference_
         ``c_d, c_t, c`` of eq. (6).
     advance_time
         ``t_a`` (s, default 0): the own ship keeps its present course ``situation.own_course``
-        for ``t_a`` before sailing course i (finite turning, DESIGN.md §4); DCPA is then the
-        minimum distance over both legs, TCPA its time. 0 is the article's instant alteration.
+        for ``t_a`` before sailing course i (finite turning, docs/architecture.md §4); DCPA is
+        then the minimum distance over both legs, TCPA its time. 0 is the article's instant
+        alteration.
 
     Returns
     -------

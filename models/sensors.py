@@ -9,7 +9,7 @@ Each sensor reports the true value plus a constant bias and a zero-mean Gaussian
 
 with ``w_i ~ N(0, 1)`` independent. The default sigmas take the permissible sensor errors of
 Lisowski 2023, §4.2 (log 0.5 kn, gyrocompass 0.5 deg, radar range 0.05 nm, bearing 0.25 deg) as
-95 % bounds and halve them (DESIGN.md §4). Biases default to zero; they exist for the
+95 % bounds and halve them (docs/architecture.md §4). Biases default to zero; they exist for the
 sensitivity studies of the article's §4.2 (errors delta V_0, delta psi_0, delta D_k, delta N_k).
 
 Every random draw of a :class:`SensorSuite` comes from its one ``numpy.random.Generator``, in
@@ -40,7 +40,7 @@ PERMISSIBLE_ERROR_95 = {
     "radar_range": nm_to_m(0.05),
     "radar_bearing": math.radians(0.25),
 }
-#: sigma = half the 95 % bound (1.96 sigma rounded to 2 sigma, DESIGN.md §4).
+#: sigma = half the 95 % bound (1.96 sigma rounded to 2 sigma, docs/architecture.md §4).
 SIGMA_PER_95_BOUND = 0.5
 #: Shortest radar scan period (s): an antenna at 600 rpm, ten times faster than any marine radar.
 MIN_SCAN_PERIOD = 0.1

@@ -36,7 +36,7 @@ MARINER_TIME_CONSTANT_NONDIM = MARINER_TIME_CONSTANT * MARINER_SPEED / MARINER_L
 
 DEFAULT_RUDDER_LIMIT = math.radians(35.0)
 DEFAULT_RUDDER_RATE_LIMIT = math.radians(2.32)
-#: Below this speed a ship has no steerage way: it keeps its heading (DESIGN.md §4).
+#: Below this speed a ship has no steerage way: it keeps its heading (docs/architecture.md §4).
 STEERAGE_SPEED = knots_to_mps(0.5)
 #: Smallest internal step (s). The model takes ``duration / internal_step`` Python-level steps
 #: per ``advance``: a 1e-300 s step never finishes one. 1 ms is 100x finer than the default.

@@ -265,7 +265,7 @@ class ArpaTracker:
     capacity : int
         Number of target slots.
     sensors : SensorParameters, optional
-        Sensor errors, scan period and range (defaults of DESIGN.md §4).
+        Sensor errors, scan period and range (defaults of docs/architecture.md §4).
     tracking : TrackerParameters, optional
         Filter tuning and track-management rules.
     seed : int

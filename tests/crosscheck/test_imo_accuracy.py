@@ -1,4 +1,5 @@
-"""The tracker against the IMO MSC.192(79) accuracy table (DESIGN.md §4), by Monte Carlo.
+"""The tracker against the IMO MSC.192(79) accuracy table (docs/architecture.md §4), by Monte
+Carlo.
 
 Four test scenarios (own course 000), each run with ``SEEDS`` seeds and the default sensor
 errors through :class:`navgame.models.tracking.ArpaTracker` directly (no FMU). The target keeps
@@ -6,9 +7,9 @@ its course and speed, its true velocity is the own velocity plus the relative ve
 scenario. Errors are read 1 min and 3 min after the track became ``TRACKED`` (the 4th detection,
 7.5 s after the first; the asserted table) and, for information, after the first detection.
 
-CPA/TCPA are compared twice: as the tracker reports them (DESIGN.md convention: a receding
-target has TCPA = 0 and DCPA = present range, which is the case of scenario 2 from the start)
-and with the signed textbook definition (TCPA < 0 allowed), both from the same estimates.
+CPA/TCPA are compared twice: as the tracker reports them (docs/architecture.md §4 convention: a
+receding target has TCPA = 0 and DCPA = present range, which is the case of scenario 2 from the
+start) and with the signed textbook definition (TCPA < 0 allowed), both from the same estimates.
 
 ``python tests/crosscheck/test_imo_accuracy.py`` rewrites ``docs/tracker_accuracy.md`` from this
 very computation; a test checks that the file is current.
@@ -205,9 +206,10 @@ def render_markdown(measured: dict) -> str:
         "",
         "Cells: 95th percentile of the absolute error / IMO accuracy value (95 %), in deg, kn, nm, min;",
         "\"1.5 kn or 10 %\" etc. taken as whichever is greater; blank where the table sets no value.",
-        "CPA/TCPA are the tracker's outputs (DESIGN.md convention: TCPA = 0 and CPA = present range",
-        "when the target recedes; scenario 2 is at its CPA at t = 0, so this holds throughout) and,",
-        "in the last two columns, the signed textbook definition from the same estimates.",
+        "CPA/TCPA are the tracker's outputs (docs/architecture.md §4 convention: TCPA = 0 and CPA =",
+        "present range when the target recedes; scenario 2 is at its CPA at t = 0, so this holds",
+        "throughout) and, in the last two columns, the signed textbook definition from the same",
+        "estimates.",
         "",
     ]
     titles = {"tracked": f"## Counted from the track being established (TRACKED, {tracked_at:g} s after "

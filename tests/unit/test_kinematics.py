@@ -1,4 +1,5 @@
-"""DCPA/TCPA on hand-computed encounters (DESIGN.md §4 Kinematics), shapes and finiteness."""
+"""DCPA/TCPA on hand-computed encounters (docs/architecture.md §4 Kinematics), shapes and
+finiteness."""
 import math
 
 import numpy as np

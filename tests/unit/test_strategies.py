@@ -6,7 +6,8 @@ import pytest
 
 from navgame.models.strategies import STRATEGY_SETS, StrategySet, strategy_set
 
-# set: (own alterations deg, target alterations deg, n = i + j) from DESIGN.md §4 / article Table 2
+# set: (own alterations deg, target alterations deg, n = i + j) from docs/architecture.md §4 /
+# article Table 2
 TABLE_2 = {
     "A": ([0, 60], [-30, 0, 30], 5),
     "B": ([0, 30, 60], [-30, 0, 30], 6),
