@@ -8,7 +8,7 @@ this file, not through navgame's reference backend) on seeded random sequences: 
 against ``"filterpy"``: same statuses, same estimates.
 
 ``python tests/crosscheck/test_batched_kf_vs_filterpy.py`` measures the cost of one radar scan of
-14 targets with both backends (the numbers quoted in the docstring of models/kalman.py).
+14 targets with both backends (the numbers quoted in docs/measurements.md).
 """
 from __future__ import annotations
 
