@@ -77,9 +77,9 @@ FALLBACKS = ("game", "max-dcpa")
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
 GRID_TOLERANCE = 1e-6
-#: HiGHS options. Presolve only costs time on these small dense LPs (measured: 13 x 350 game
-#: 7.6 -> 5.6 ms, 13 x 1 game 2.5 -> 1.9 ms); the values agree with nashpy's support
-#: enumeration to ~1e-15 with the default feasibility tolerances either way.
+#: HiGHS options. Presolve only costs time on these small dense LPs (docs/measurements.md); the
+#: values agree with nashpy's support enumeration to ~1e-15 with the default feasibility
+#: tolerances either way.
 HIGHS_OPTIONS = {"presolve": False}
 #: Largest number of columns for the pairwise dominance test (its cost grows as n² m).
 PAIRWISE_DOMINANCE_LIMIT = 64

@@ -1,7 +1,7 @@
 """Strategy sets of the own ship and the encountered objects (Lisowski 2023, §3.1 and Table 2).
 
 The own ship's strategies are course alterations ``Δψ₀ⁱ`` (i = 1 … I) *relative to the reference
-course*, to starboard (positive, DESIGN.md §3), so the alteration 0 returns the ship to its
+course*, to starboard (positive, docs/architecture.md §3), so the alteration 0 returns the ship to its
 course. Every target's strategies are course alterations ``Δψₖʲ`` (j = 1 … J) from its present
 course, symmetric about 0 (course keeping). Both are arithmetic progressions, which is how every
 set of the article's Table 2 is written and how they fit scalar FMU parameters::

@@ -1,4 +1,4 @@
-"""Typed errors of the orchestration, each mapped to a CLI exit status (DESIGN.md §8)."""
+"""Typed errors of the orchestration, each mapped to a CLI exit status (docs/architecture.md §8)."""
 from __future__ import annotations
 
 __all__ = ["EXIT_INVALID_INPUT", "EXIT_OK", "EXIT_SIMULATION_FAILURE", "FmuStatusError",

@@ -188,8 +188,8 @@ class FmuComponent:
         """The FMU's C function (fmpy has set its argtypes/restype when loading the library).
 
         The step loop calls these directly: fmpy's Python wrapper around every FMI call costs
-        more than the call itself (measured ~15 us per call against ~2 us), and the status is
-        checked here, at the same choke point, instead.
+        more than the call itself (docs/measurements.md), and the status is checked here, at the
+        same choke point, instead.
         """
         return getattr(self._fmu.dll, function)
 

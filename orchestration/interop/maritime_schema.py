@@ -239,7 +239,7 @@ def _toml_value(value) -> str:
 
 
 def scenario_toml(data: dict, header: list[str]) -> str:
-    """TOML text of scenario data (tables in the order of DESIGN.md §6)."""
+    """TOML text of scenario data (tables in the order of docs/architecture.md §6)."""
     lines = [f"# {line}" if line else "#" for line in header]
     lines.append(f"title = {_toml_value(data['title'])}")
     for table in ("simulation", "own_ship", "control"):

@@ -306,7 +306,7 @@ def write_report(out: Path, records, meta: dict) -> Path:
         lines += ["", f"In parentheses: over the {len(clear_start)} of {len(starts)} situations whose "
                   "targets all start at least D_s away (the others violate D_s at t = 0)."]
     lines += ["", "COLREG checks are of the own ship towards each target whose encounter was assessed "
-              "(risk of collision within the assessment range; `navgame.models.colregs.assess_colregs`): "
+              "(risk of collision within the assessment range; `navgame.models.compliance.assess_colregs`): "
               "rate passed of applicable.", "",
               "## D_s violation rate per situation family", ""] + _family_table(records, behaviours, algorithms)
     if figures:

@@ -23,14 +23,19 @@ from navgame.models.units import deg_to_rad, nm_to_m
 
 from ..errors import ScenarioError
 
-__all__ = ["SEED_LIMIT", "Behaviour", "Control", "Manoeuvre", "OwnShip", "Scenario", "Sensors", "ShipOptions",
-           "Simulation", "Target", "Weights", "load_scenario", "packaged_scenario",
-           "scenario_from_dict"]
+__all__ = ["BEHAVIOUR_SUFFIX", "CONTROLLER", "OWN", "SEED_LIMIT", "TRACKER", "Behaviour", "Control",
+           "Manoeuvre", "OwnShip", "Scenario", "Sensors", "ShipOptions", "Simulation", "Target",
+           "Weights", "load_scenario", "packaged_scenario", "scenario_from_dict"]
 
 #: ShipDynamics integrates with this fixed step; communication steps are whole multiples.
 SHIP_INTERNAL_STEP_S = 0.1
 #: Seeds go into the FMUs as an FMI Integer (32-bit signed): [0, 2^31).
 SEED_LIMIT = 2 ** 31
+#: The names of the system's components besides the targets (results columns, ``--set``): the own
+#: ship, the ARPA tracker, the game controller, and ``<target name>_behaviour`` for a target's
+#: TargetBehaviour. A target may not take one of them.
+OWN, TRACKER, CONTROLLER = "own", "tracker", "controller"
+BEHAVIOUR_SUFFIX = "_behaviour"
 #: Two ships closer than this at the start are "at the same position".
 MIN_INITIAL_SEPARATION_M = 1.0
 
@@ -212,6 +217,14 @@ class Scenario(_Strict):
             if self.behaviour_of(k - 1) is not None and target.manoeuvres:
                 raise ValueError(f"targets[{k}].manoeuvres cannot be combined with a behaviour: "
                                  "the TargetBehaviour component steers that target")
+        names = self.target_names()
+        for k, name in enumerate(names, start=1):
+            if name in names[:k - 1]:
+                raise ValueError(f"targets[{k}] is named {name!r} like targets[{names.index(name) + 1}]: "
+                                 "target names must be unique (an unnamed target k is 'target_k')")
+            if name in (OWN, TRACKER, CONTROLLER) or name.endswith(BEHAVIOUR_SUFFIX):
+                raise ValueError(f"targets[{k}].name {name!r} is taken by another component of the "
+                                 f"system ({OWN}, {TRACKER}, {CONTROLLER}, <name>{BEHAVIOUR_SUFFIX})")
         positions = [(0.0, 0.0, "own_ship")] + [
             (*map(float, position_from_range_bearing(nm_to_m(t.distance_nm), deg_to_rad(t.bearing_deg))),
              f"targets[{k}]") for k, t in enumerate(self.targets, start=1)]

@@ -17,22 +17,17 @@ from navgame.models.units import deg_to_rad, knots_to_mps, minutes_to_s, nm_to_m
 
 from ..cosim.structure import ComponentSpec, Connection, Probe, SystemDescription, TimedEvent
 from ..errors import InvalidInputError
-from .model import Scenario, ShipOptions
+from .model import BEHAVIOUR_SUFFIX, CONTROLLER, OWN, TRACKER, Scenario, ShipOptions
 
 __all__ = ["BEHAVIOUR_MODEL", "BEHAVIOUR_SUFFIX", "CONTROLLER", "CONTROLLER_MODEL", "OWN",
            "SHIP_MODEL", "TRACKER", "TRACKER_MODEL", "behaviour_parameters", "behaviour_seed",
            "controller_model_parameters", "controller_parameters", "strategy_progressions",
            "system_from_scenario", "tracker_parameters"]
 
-OWN = "own"
-TRACKER = "tracker"
-CONTROLLER = "controller"
 SHIP_MODEL = "ShipDynamics"
 TRACKER_MODEL = "ArpaTracker"
 CONTROLLER_MODEL = "GameController"
 BEHAVIOUR_MODEL = "TargetBehaviour"
-#: name of the TargetBehaviour instance steering target ``name``
-BEHAVIOUR_SUFFIX = "_behaviour"
 BEHAVIOUR_OUTPUTS = ("course_order", "course_alteration", "encounter", "decision_count")
 
 SHIP_OUTPUTS = ("north", "east", "course", "yaw_rate", "rudder_angle", "speed_over_ground")

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from navgame.models.behaviour import BEHAVIOURS
-from navgame.models.colregs import assess_colregs, path_length, time_lost
+from navgame.models.compliance import assess_colregs, path_length, time_lost
 from navgame.models.game import FALLBACKS
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
 

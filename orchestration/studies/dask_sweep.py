@@ -1,4 +1,4 @@
-"""Sweeps as Dask tasks (DESIGN.md §6 *Sweeps*): a local cluster or an existing scheduler.
+"""Sweeps as Dask tasks (docs/architecture.md §6, *Sweeps*): a local cluster or an existing scheduler.
 
 :func:`dask_client` connects to a scheduler given by address (``tcp://host:8786``) or starts a
 :class:`distributed.LocalCluster` of ``workers`` processes with one thread each on the loopback

@@ -1,6 +1,6 @@
 """The situation catalogue of the encounter benchmark.
 
-Three sources, all in navgame's scenario format (DESIGN.md §6) without a ``[control]`` table
+Three sources, all in navgame's scenario format (docs/architecture.md §6) without a ``[control]`` table
 (the benchmark adds control and behaviour):
 
 * :func:`standard_situations` -- the standard single encounters (head-on, crossing give-way and

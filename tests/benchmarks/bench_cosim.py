@@ -36,8 +36,24 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from navgame.orchestration.runs.run import RunOptions, simulate  # noqa: E402
-from navgame.orchestration.scenario.model import packaged_scenario, scenario_from_dict  # noqa: E402
+
+
+def _first_module(*names):
+    """The first of ``names`` that imports: ``--baseline`` runs this file on older revisions,
+    whose orchestration modules had other names (flat, before the subpackages)."""
+    import importlib
+    for name in names:
+        try:
+            return importlib.import_module(name)
+        except ModuleNotFoundError:
+            continue
+    raise ModuleNotFoundError(names[0])
+
+
+_run = _first_module("navgame.orchestration.runs.run", "navgame.orchestration.run")
+_scenario = _first_module("navgame.orchestration.scenario.model", "navgame.orchestration.scenario")
+RunOptions, simulate = _run.RunOptions, _run.simulate
+packaged_scenario, scenario_from_dict = _scenario.packaged_scenario, _scenario.scenario_from_dict
 
 
 def table1(stop_time: float, n_targets: int | None = None):

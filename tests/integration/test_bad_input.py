@@ -40,6 +40,13 @@ SCENARIO_CASES = {
                       ["simulation", "missing"]),
     "empty_target_list": ("targets = []\n" + DEMO_TEXT.split("[[targets]]")[0], ["targets", "at least 1"]),
     "same_position": (DEMO_TEXT + EXTRA_TARGET, ["targets[1] and targets[2]", "same position"]),
+    # two targets of one name were run as one component: the other one vanished from the results
+    "duplicate_target_name": (DEMO_TEXT + EXTRA_TARGET.replace("distance_nm = 4.0", "distance_nm = 6.0")
+                              + 'name = "crossing"\n', ["targets[2]", "'crossing'", "unique"]),
+    "default_name_taken": (edit('name = "crossing"', 'name = "target_2"') + EXTRA_TARGET.replace(
+        "distance_nm = 4.0", "distance_nm = 6.0"), ["targets[2]", "'target_2'", "unique"]),
+    "reserved_target_name": (edit('name = "crossing"', 'name = "tracker"'), ["targets[1].name", "'tracker'", "taken"]),
+    "behaviour_suffix_name": (edit('name = "crossing"', 'name = "a_behaviour"'), ["targets[1].name", "taken"]),
     "zero_distance": (edit("distance_nm = 4.0", "distance_nm = 0"), ["targets[1].distance_nm"]),
     "nan_string": (edit("distance_nm = 4.0", 'distance_nm = "nan"'), ["targets[1].distance_nm"]),
     "nan_literal": (edit("distance_nm = 4.0", "distance_nm = nan"), ["targets[1].distance_nm", "finite"]),

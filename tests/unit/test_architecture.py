@@ -101,6 +101,13 @@ def _outside(subpackage: str) -> list[Path]:
     return [p for p in sources("orchestration") if not p.is_relative_to(ROOT / "orchestration" / subpackage)]
 
 
+def test_nothing_imports_the_api_folder_as_an_orchestration_module():
+    # orchestration/api is installed as the top-level package navgame; under its folder's name it
+    # would be a second copy of that package
+    files = sources("models") + sources("fmus") + sources("orchestration") + sources("tests")
+    assert violations(files, {f"{O}.api"}) == []
+
+
 def test_only_reports_import_matplotlib():
     assert violations(_outside("reports") + sources("models") + sources("fmus"), {"matplotlib"}) == []
 

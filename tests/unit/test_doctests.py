@@ -1,8 +1,9 @@
 """Every docstring example (``>>>``) of the listed packages runs and gives the output it shows.
 
 The modules are discovered with :mod:`pkgutil` (a new module is tested without being listed
-here) and run with the standard :mod:`doctest` module, one test per module. To cover another
-package, add it to ``PACKAGES``.
+here) and run with the standard :mod:`doctest` module, one test per module: the models, the FMU
+slaves, every orchestration module (subpackages included) and the public API ``navgame``.
+To cover another package, add it to ``PACKAGES``.
 """
 import doctest
 import functools
@@ -11,16 +12,22 @@ import pkgutil
 
 import pytest
 
+import navgame
 import navgame.fmus
 import navgame.models
+import navgame.orchestration
 
-PACKAGES = (navgame.models, navgame.fmus)
+PACKAGES = (navgame.models, navgame.fmus, navgame.orchestration)
 
 
 def modules(packages=PACKAGES) -> list[str]:
-    """Dotted names of the modules of ``packages`` (not recursing into subpackages)."""
-    return sorted(info.name for package in packages
-                  for info in pkgutil.iter_modules(package.__path__, package.__name__ + "."))
+    """Dotted names of ``navgame`` and of the modules of ``packages`` and their subpackages
+    (``__main__`` modules, which run a command when imported, left out, and the folder
+    ``orchestration/api``, which is installed as ``navgame`` itself)."""
+    found = {info.name for package in packages
+             for info in pkgutil.walk_packages(package.__path__, package.__name__ + ".")}
+    return sorted({"navgame"} | {name for name in found if not name.endswith(".__main__")
+                                 and not name.startswith("navgame.orchestration.api")})
 
 
 @functools.cache
