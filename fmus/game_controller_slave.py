@@ -16,13 +16,20 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   wiring and diagnostics but not used: DCPA and TCPA are recomputed for every strategy pair.
 * parameters ``algorithm`` (Integer: 0 = game control G, 1 = non-game control NG),
   ``selection`` (Integer: 0 = min-deviation, 1 = min-risk), ``fallback`` (Integer: what
-  fallback (b) orders, 0 = the game solution, 1 = max-dcpa), the strategy progressions, D_s,
+  fallback (b) orders, 0 = the game solution, 1 = max-dcpa, 2 = latest-conflict), ``hedge``
+  (Integer: what G orders at fallback level 1, 0 = the game solution, 1 = robust,
+  2 = course-keeping), the strategy progressions, D_s,
   T_s, the weights of eq. (6), ``decision_period``, ``decision_horizon``, ``reference_course``
   and ``advance_time``.
 * outputs ``course_order``, ``course_alteration`` (rad), ``game_value``, ``max_risk``,
   ``most_dangerous_target`` (Integer: slot number 1 … N, 0 = none), ``acceptable`` (Boolean),
   ``fallback_level`` (Integer: 0 acceptable strategy found, 1 fallback (a), 2 fallback (b)),
-  ``decision_count`` (Integer).
+  ``decision_count`` (Integer), and for the decision log ``acceptable_all`` and
+  ``acceptable_keeping`` (Integer: how many own strategies were acceptable against every target
+  strategy and against course keeping), ``chosen_by`` (Integer: index into
+  :data:`navgame.models.game.CHOICES`) and per slot ``track[k].predicted_dcpa`` /
+  ``.predicted_tcpa`` (the ordered strategy's DCPA and TCPA with that target keeping course; -1
+  when the slot is not a target).
 """
 from __future__ import annotations
 
@@ -32,7 +39,7 @@ import numpy as np
 from pythonfmu.variables import Boolean, Integer
 
 from navgame.fmus.base import FmuInputError, NavgameSlave
-from navgame.models.game import FLAT_CODES, FLAT_REAL_PARAMETERS, ControllerParameters, GameController
+from navgame.models.game import CHOICES, FLAT_CODES, FLAT_REAL_PARAMETERS, ControllerParameters, GameController
 from navgame.models.risk import TrackedSituation
 from navgame.models.units import minutes_to_s, nm_to_m
 
@@ -64,8 +71,12 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),
     ("selection", 0, "0 = min-deviation (smallest acceptable alteration), 1 = min-risk"),
-    ("fallback", 1, "fallback (b), no strategy acceptable even against course keeping: "
-                    "0 = game solution, 1 = max-dcpa (largest smallest DCPA, default)"),
+    ("fallback", 2, "fallback (b), no strategy acceptable even against course keeping: "
+                    "0 = game solution, 1 = max-dcpa (largest smallest DCPA), "
+                    "2 = latest-conflict (latest first violation of D_s, default)"),
+    ("hedge", 1, "G at fallback level 1 (safe against course keeping only): 0 = game solution, "
+                 "1 = robust (largest smallest DCPA over every target strategy, default), "
+                 "2 = course-keeping (smallest such alteration, NG's choice)"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),
@@ -137,6 +148,21 @@ class GameControllerSlave(NavgameSlave):
                                description="0 acceptable found, 1 fallback (a), 2 fallback (b)")
         self.vr_decision_count = out("decision_count", "output", 0, kind=Integer,
                                      description="decisions taken so far")
+        self.vr_acceptable_all = out("acceptable_all", "output", 0, kind=Integer,
+                                     description="own strategies acceptable against every assumed "
+                                                 "target strategy, last decision")
+        self.vr_acceptable_keeping = out("acceptable_keeping", "output", 0, kind=Integer,
+                                         description="own strategies acceptable against "
+                                                     "course-keeping targets, last decision")
+        self.vr_chosen_by = out("chosen_by", "output", 0, kind=Integer,
+                                description="what chose the order: " + ", ".join(
+                                    f"{i} {name}" for i, name in enumerate(CHOICES)))
+        self.vr_predicted = {name: [out(f"track[{k}].predicted_{name}", "output", -1.0, unit=unit,
+                                        description=f"predicted {name.upper()} of the ordered "
+                                                    "strategy with this target keeping course; "
+                                                    "-1 when the slot is not a target")
+                                    for k in range(1, self.capacity + 1)]
+                             for name, unit in (("dcpa", "m"), ("tcpa", "s"))}
 
     # -- parameters ------------------------------------------------------------------------
     def controller_parameters(self) -> ControllerParameters:
@@ -201,3 +227,12 @@ class GameControllerSlave(NavgameSlave):
                                           else slots[decision.most_dangerous] + 1)
         values[self.vr_acceptable] = bool(decision.acceptable)
         values[self.vr_fallback] = decision.fallback_level
+        values[self.vr_acceptable_all] = decision.acceptable_all
+        values[self.vr_acceptable_keeping] = decision.acceptable_keeping
+        values[self.vr_chosen_by] = CHOICES.index(decision.chosen_by)
+        for name, predicted in (("dcpa", decision.predicted_dcpa), ("tcpa", decision.predicted_tcpa)):
+            vrs = self.vr_predicted[name]
+            for vr in vrs:
+                values[vr] = -1.0
+            for index, slot in enumerate(slots or ()):
+                values[vrs[slot]] = float(predicted[index])

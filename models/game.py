@@ -69,10 +69,20 @@ from .units import minutes_to_s, nm_to_m, wrap_to_2pi
 
 ALGORITHMS = ("G", "NG")
 SELECTIONS = ("min-deviation", "min-risk")
-#: What fallback (b) (no strategy acceptable even against course-keeping targets) orders:
-#: "max-dcpa" (default) the strategy whose smallest predicted DCPA is largest (safety first);
-#: "game" the game solution over all strategies (eq. 7/8 read literally; docs/architecture.md §4).
-FALLBACKS = ("game", "max-dcpa")
+#: What G orders at fallback level 1 (acceptable against course-keeping targets, but against
+#: no set of target manoeuvres): "robust" (default) the candidate whose smallest DCPA over every
+#: target strategy is largest (:func:`robust_strategy`); "game" the game solution over those
+#: candidates (the article read literally); "course-keeping" the smallest such alteration, NG's
+#: choice.
+HEDGES = ("game", "robust", "course-keeping")
+#: What fallback (b), level 2 (no strategy acceptable even against course-keeping targets),
+#: orders: "latest-conflict" (default) the strategy whose first predicted violation of D_s is
+#: latest (:func:`latest_conflict_strategy`); "max-dcpa" the strategy whose smallest predicted
+#: DCPA is largest; "game" the game solution over all strategies (eq. 7/8 read literally).
+FALLBACKS = ("game", "max-dcpa", "latest-conflict")
+#: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
+CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
+           "latest-conflict")
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
@@ -261,11 +271,70 @@ def max_dcpa_strategy(matrix: RiskMatrix, decision_horizon: float) -> int:
     :func:`acceptable_strategies`); a row without constraining pairs counts as infinitely safe.
     Ties (within 1 m) go to the smaller alteration (rows ascend in alteration).
     """
+    worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
+                        decision_horizon)
+    return _first_largest(worst, np.arange(worst.size), 1.0)
+
+
+def _worst_dcpa(dcpa: np.ndarray, tcpa: np.ndarray, decision_horizon: float) -> np.ndarray:
+    """Per row, the smallest DCPA over its constraining pairs (``0 <= TCPA <= horizon``), inf
+    when it has none."""
+    constraining = (tcpa >= 0.0) & (tcpa <= decision_horizon)
+    return np.where(constraining, dcpa, np.inf).min(axis=tuple(range(1, dcpa.ndim)))
+
+
+def _first_largest(values: np.ndarray, rows: np.ndarray, tolerance: float) -> int:
+    """The first of ``rows`` (ascending alteration) whose value is within ``tolerance`` of the
+    largest value among ``rows``."""
+    sub = values[rows]
+    return int(rows[np.flatnonzero(sub >= sub.max() - tolerance)[0]])
+
+
+def robust_strategy(matrix: RiskMatrix, candidates: np.ndarray, decision_horizon: float) -> int:
+    """G's hedge at fallback level 1: the candidate whose smallest DCPA over every target
+    strategy is largest.
+
+    ``max_i min_{k, j} DCPA(i, k, j)`` over the candidate rows, pairs constraining as in
+    :func:`acceptable_strategies`; ties (within 1 m) to the smaller alteration. The candidates
+    are safe against course-keeping targets; of them this one is least hurt by the worst
+    manoeuvre of any target (a maximin on distance rather than on the risk of eq. 6).
+    """
+    worst = _worst_dcpa(matrix.dcpa, matrix.tcpa, decision_horizon)
+    return _first_largest(worst, np.flatnonzero(candidates), 1.0)
+
+
+def first_conflict_times(matrix: RiskMatrix, safe_distance: float, margin: float = 0.0) -> np.ndarray:
+    """Per own strategy, the time (s) to its first predicted violation of D_s by a target that
+    keeps course: ``min_k TCPA(i, k)`` over the pairs with ``TCPA >= 0`` and ``DCPA < D_s``
+    (``D_s + margin`` for predicted approaches, as in :func:`acceptable_strategies`); inf when
+    it has none. No horizon: a far conflict counts, as a late one."""
     dcpa = matrix.assumed(matrix.dcpa, True)
     tcpa = matrix.assumed(matrix.tcpa, True)
-    constraining = (tcpa >= 0.0) & (tcpa <= decision_horizon)
-    worst = np.where(constraining, dcpa, np.inf).min(axis=1)
-    return int(np.flatnonzero(worst >= worst.max() - 1.0)[0])
+    required = np.where(tcpa > 0.0, safe_distance + margin, safe_distance)
+    conflict = (tcpa >= 0.0) & (dcpa < required)
+    return np.where(conflict, tcpa, np.inf).min(axis=1)
+
+
+def latest_conflict_strategy(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
+                             decision_period: float, margin: float = 0.0) -> int:
+    """Fallback (b): the strategy whose first violation of D_s comes latest.
+
+    When every strategy violates D_s against some course-keeping target, deal with the most
+    imminent conflict first: take the strategies whose first conflict
+    (:func:`first_conflict_times`) is within one ``decision_period`` of the latest one (they are
+    equally urgent: the next decision comes before the difference matters), and of those the one
+    whose smallest constraining DCPA is largest (ties to the smaller alteration). The conflicts
+    left for later are re-planned at the next decisions, with more room. Measured on Table 1
+    (docs/safe_game_control.md): the max-dcpa rule, which weighs a conflict 28 min ahead like one
+    10 min ahead, turned the own ship onto a stationary target it could no longer clear.
+    """
+    first = first_conflict_times(matrix, safe_distance, margin)
+    latest = first.max()
+    rows = np.flatnonzero(first >= latest - decision_period) if np.isfinite(latest) else \
+        np.flatnonzero(np.isinf(first))
+    worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
+                        decision_horizon)
+    return _first_largest(worst, rows, 1.0)
 
 
 def candidate_rows(algorithm: str, acceptable_all: np.ndarray,
@@ -289,8 +358,12 @@ class ControllerParameters:
         ``"G"`` (game control, every target strategy assumed) or ``"NG"`` (targets keep course).
     selection
         ``"min-deviation"`` (default) or ``"min-risk"``.
+    hedge
+        What G orders at fallback level 1: ``"robust"`` (default), ``"game"`` or
+        ``"course-keeping"`` (:data:`HEDGES`, module docstring).
     fallback
-        What fallback (b) orders: ``"max-dcpa"`` (default) or ``"game"`` (module docstring).
+        What fallback (b) orders: ``"latest-conflict"`` (default), ``"max-dcpa"`` or ``"game"``
+        (:data:`FALLBACKS`, module docstring).
     strategies
         Strategy set (Table 2 set E by default).
     safe_distance, safe_time
@@ -315,7 +388,8 @@ class ControllerParameters:
 
     algorithm: str = "G"
     selection: str = "min-deviation"
-    fallback: str = "max-dcpa"
+    fallback: str = "latest-conflict"
+    hedge: str = "robust"
     strategies: StrategySet = field(default_factory=lambda: strategy_set("E"))
     safe_distance: float = nm_to_m(1.0)
     safe_distance_margin: float = 0.0
@@ -333,6 +407,8 @@ class ControllerParameters:
             raise ValueError(f"selection = {self.selection!r} must be one of {SELECTIONS}")
         if self.fallback not in FALLBACKS:
             raise ValueError(f"fallback = {self.fallback!r} must be one of {FALLBACKS}")
+        if self.hedge not in HEDGES:
+            raise ValueError(f"hedge = {self.hedge!r} must be one of {HEDGES}")
         for name in ("safe_distance", "safe_time", "decision_period", "decision_horizon"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -367,6 +443,7 @@ class ControllerParameters:
         real = {name: float(values[name]) for name in FLAT_REAL_PARAMETERS}
         return cls(
             algorithm=codes["algorithm"], selection=codes["selection"], fallback=codes["fallback"],
+            hedge=codes["hedge"],
             strategies=StrategySet(real["own_max_alteration"], real["own_alteration_step"],
                                    real["target_max_alteration"], real["target_alteration_step"],
                                    strategy_name),
@@ -378,7 +455,8 @@ class ControllerParameters:
 
 
 #: The flat form's integer parameters: name -> the choices its code indexes.
-FLAT_CODES = {"algorithm": ALGORITHMS, "selection": SELECTIONS, "fallback": FALLBACKS}
+FLAT_CODES = {"algorithm": ALGORITHMS, "selection": SELECTIONS, "fallback": FALLBACKS,
+              "hedge": HEDGES}
 #: The flat form's real parameters (SI), in the GameController FMU's order.
 FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max_alteration",
                         "target_alteration_step", "safe_distance", "safe_distance_margin",
@@ -423,6 +501,13 @@ class Decision:
         0 acceptable found, 1 fallback (a), 2 fallback (b).
     candidates
         Boolean mask (I,) of the rows the selection chose from.
+    acceptable_all, acceptable_keeping
+        How many own strategies were acceptable against every assumed target strategy, and
+        against course-keeping targets (the decision log's columns).
+    predicted_dcpa, predicted_tcpa
+        (K,) DCPA (m) and TCPA (s) of the chosen strategy with each target keeping course.
+    chosen_by
+        What chose the strategy, one of :data:`CHOICES`.
     """
 
     course_alteration: float
@@ -436,6 +521,11 @@ class Decision:
     acceptable: bool
     fallback_level: int
     candidates: np.ndarray
+    acceptable_all: int = 0
+    acceptable_keeping: int = 0
+    predicted_dcpa: np.ndarray = field(default_factory=lambda: _readonly(np.zeros(0)))
+    predicted_tcpa: np.ndarray = field(default_factory=lambda: _readonly(np.zeros(0)))
+    chosen_by: str = "no-threat"
 
 
 # -- one decision ------------------------------------------------------------------------------
@@ -452,6 +542,28 @@ def _no_threat_decision(params: ControllerParameters) -> Decision:
                     candidates=np.ones(own_count, dtype=bool))
 
 
+def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: int, rows: np.ndarray,
+                     own: np.ndarray, candidates: np.ndarray) -> tuple[int, str]:
+    """The row the decision rule takes, and what took it (module docstring)."""
+    if level == 0:
+        if params.selection == "min-deviation":
+            return int(rows[0]), "min-deviation"                      # smallest acceptable alteration
+        return pure_strategy(own, candidates), "game"
+    if level == 1:                                                    # G only
+        if params.hedge == "robust":
+            return robust_strategy(matrix, candidates, params.decision_horizon), "robust"
+        if params.hedge == "course-keeping":
+            return int(rows[0]), "course-keeping"
+        return pure_strategy(own, candidates), "game"
+    if params.fallback == "latest-conflict":
+        return latest_conflict_strategy(matrix, params.safe_distance, params.decision_horizon,
+                                        params.decision_period, params.safe_distance_margin), \
+            "latest-conflict"
+    if params.fallback == "max-dcpa":
+        return max_dcpa_strategy(matrix, params.decision_horizon), "max-dcpa"
+    return pure_strategy(own, candidates), "game"
+
+
 def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
     """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4)."""
     keeping_only = params.course_keeping_only
@@ -466,14 +578,10 @@ def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
     solution = solver(game[rows])
     own = np.zeros(game.shape[0])
     own[rows] = solution.row_strategy
-    if params.selection == "min-deviation" and level == 0:
-        chosen = int(rows[0])                              # smallest acceptable alteration
-    elif level == 2 and params.fallback == "max-dcpa":
-        chosen = max_dcpa_strategy(matrix, horizon)
-    else:
-        chosen = pure_strategy(own, candidates)
+    chosen, chosen_by = _chosen_strategy(matrix, params, level, rows, own, candidates)
     column = int(np.argmax(game[chosen]))
     alteration = float(matrix.own_alterations[chosen])
+    j0 = matrix.course_keeping_index
     return Decision(course_alteration=alteration,
                     course_order=wrap_to_2pi(params.reference_course + alteration),
                     strategy_index=chosen, game_value=solution.value,
@@ -483,7 +591,12 @@ def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
                     max_risk=float(game[chosen, column]),
                     most_dangerous=matrix.column_target(column, keeping_only),
                     acceptable=level == 0, fallback_level=level,
-                    candidates=np.array(candidates, dtype=bool))
+                    candidates=np.array(candidates, dtype=bool),
+                    acceptable_all=int(np.count_nonzero(acceptable_all)),
+                    acceptable_keeping=int(np.count_nonzero(acceptable_keeping)),
+                    predicted_dcpa=_readonly(matrix.dcpa[chosen, :, j0]),
+                    predicted_tcpa=_readonly(matrix.tcpa[chosen, :, j0]),
+                    chosen_by=chosen_by)
 
 
 def decide(situation: TrackedSituation, params: ControllerParameters) -> Decision:

@@ -18,7 +18,7 @@ __all__ = ["RESULT_FILES", "atomic_write_bytes", "atomic_write_text", "copy_atom
            "prepare_output_dir"]
 
 #: The files of one run's result directory (``navgame run --out``).
-RESULT_FILES = ("summary.json", "timeseries.csv")
+RESULT_FILES = ("summary.json", "timeseries.csv", "decisions.csv")
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:

@@ -17,7 +17,7 @@ SITUATION_SETS = ("full", "standard", "trafficgen", "reduced")
 def register(subparsers) -> None:
     """Add the ``benchmark`` subcommand."""
     from navgame.models.behaviour import BEHAVIOURS
-    from navgame.models.game import FALLBACKS
+    from navgame.models.game import FALLBACKS, HEDGES
     p = subparsers.add_parser("benchmark", help="encounter benchmark: G and NG under keep-course, "
                               "COLREG, adversarial and random targets, with COLREG metrics (Dask)")
     p.add_argument("--out", default="results/benchmark", help="output directory; an interrupted "
@@ -31,10 +31,16 @@ def register(subparsers) -> None:
                    help=f"comma-separated subset of {','.join(BEHAVIOURS)}")
     p.add_argument("--algorithms", type=comma_list, default=("G", "NG"), help="G,NG (default both)")
     add_sweep_options(p)
-    p.add_argument("--fallback", choices=FALLBACKS, default="max-dcpa",
+    p.add_argument("--fallback", choices=FALLBACKS, default="latest-conflict",
                    help="the own ship's fallback (b) when no strategy is acceptable even against "
-                        "course-keeping targets: max-dcpa (default) or the game solution (docs/architecture.md §10)")
-    p.add_argument("--seed", type=int, default=1, help="base seed of the random behaviour (default 1)")
+                        "course-keeping targets: latest-conflict (default), max-dcpa or the game "
+                        "solution (docs/architecture.md §4)")
+    p.add_argument("--hedge", choices=HEDGES, default="robust",
+                   help="what G orders when its strategies are safe against course-keeping targets "
+                        "only: robust (default), the game solution, or course-keeping (NG's choice)")
+    p.add_argument("--seeds", type=comma_list, default=("1",),
+                   help="comma-separated base seeds; every situation runs once per seed (ARPA noise "
+                        "and random targets differ; default 1)")
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: rebuild BENCHMARK.md, the tables and figures from the run "
                         "files in --out (also when the navgame code changed since)")
@@ -57,12 +63,20 @@ def selected_situations(situation_set: str, families):
     return chosen
 
 
+def _seeds(texts) -> tuple[int, ...]:
+    try:
+        return tuple(int(text) for text in texts)
+    except ValueError:
+        raise InvalidInputError(f"--seeds {','.join(texts)}: give comma-separated whole numbers") from None
+
+
 def cmd_benchmark(args) -> int:
     """Run (or finish, or report on) the benchmark into ``--out``; 3 when runs failed."""
     from ..studies.benchmark import BenchmarkConfig, run_benchmark
     config = BenchmarkConfig(algorithms=tuple(dict.fromkeys(a.upper() for a in args.algorithms)),
                              behaviours=tuple(dict.fromkeys(args.behaviours)), engine=args.engine,
-                             seed=args.seed, retries=args.retries, fallback=args.fallback)
+                             seeds=_seeds(args.seeds), retries=args.retries, fallback=args.fallback,
+                             hedge=args.hedge)
     situations = selected_situations(args.situation_set, args.families)
     result = run_benchmark(situations, args.out, config, scheduler=args.scheduler,
                            workers=args.workers, label=args.situation_set,

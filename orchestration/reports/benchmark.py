@@ -40,6 +40,19 @@ def _mean(values) -> float:
     return float(np.mean(values)) if values else math.nan
 
 
+def _seed_spread(runs) -> dict:
+    """The clear-start violation and collision rates per seed: how many seeds, smallest, largest."""
+    seeds = sorted({r.get("seed", 1) for r in runs})
+    per_seed = {seed: [r for r in runs if r.get("seed", 1) == seed] for seed in seeds}
+    violation = [_rate(r["ds_violations"] > 0 for r in rs) for rs in per_seed.values()]
+    collision = [_rate(r["collision"] for r in rs) for rs in per_seed.values()]
+    return {"seeds": len(seeds),
+            "violation_rate_clear_start_seed_min": min(violation, default=math.nan),
+            "violation_rate_clear_start_seed_max": max(violation, default=math.nan),
+            "collision_rate_clear_start_seed_min": min(collision, default=math.nan),
+            "collision_rate_clear_start_seed_max": max(collision, default=math.nan)}
+
+
 def aggregate(records, behaviour: str, algorithm: str, clear_start: set | None = None) -> dict:
     """The aggregate metrics of one (behaviour, algorithm) cell.
 
@@ -58,6 +71,7 @@ def aggregate(records, behaviour: str, algorithm: str, clear_start: set | None =
         "violation_rate_clear_start": _rate(r["ds_violations"] > 0 for r in clear),
         "collision_rate_clear_start": _rate(r["collision"] for r in clear),
         "violations_per_run": _mean(r["ds_violations"] for r in done),
+        **_seed_spread(clear),
         "min_distance_mean_nm": float(mins.mean()) if mins.size else math.nan,
         "min_distance_p05_nm": float(np.percentile(mins, 5)) if mins.size else math.nan,
         "min_distance_min_nm": float(mins.min()) if mins.size else math.nan,
@@ -83,11 +97,11 @@ def aggregate_table(records, behaviours, algorithms, clear_start: set | None = N
 
 
 def paired(records, behaviour: str) -> dict:
-    """G against NG on the same situations under ``behaviour`` (both runs complete)."""
+    """G against NG on the same situations and seeds under ``behaviour`` (both runs complete)."""
     by = {}
     for r in _complete(records):
         if r["behaviour"] == behaviour:
-            by.setdefault(r["situation"], {})[r["algorithm"]] = r
+            by.setdefault((r["situation"], r.get("seed", 1)), {})[r["algorithm"]] = r
     pairs = [(v["G"], v["NG"]) for v in by.values() if "G" in v and "NG" in v]
     if not pairs:
         return {"pairs": 0}
@@ -138,7 +152,7 @@ def findings(table: list[dict], pairs: dict[str, dict]) -> list[str]:
                 f"distance {_num(g['min_distance_mean_nm'])} nm against {_num(ng['min_distance_mean_nm'])} nm "
                 f"(5th percentile {_num(g['min_distance_p05_nm'])} against {_num(ng['min_distance_p05_nm'])}).")
         if p.get("pairs"):
-            text += (f" Paired on {p['pairs']} situations, G passes on average "
+            text += (f" Paired on {p['pairs']} situations and seeds, G passes on average "
                      f"{_num(p['min_distance_gain_mean_nm'])} nm "
                      f"{'further' if p['min_distance_gain_mean_nm'] >= 0 else 'closer'}, is not closer "
                      f"in {_pct(p['g_not_closer_fraction'])} of them; only G violates D_s in "
@@ -161,7 +175,7 @@ def table_csv(table: list[dict]) -> str:
 
 
 def runs_csv(records) -> str:
-    keys = ("run_id", "situation", "family", "algorithm", "behaviour", "targets", "complete",
+    keys = ("run_id", "situation", "family", "algorithm", "behaviour", "seed", "targets", "complete",
             "collision", "ds_violations", "min_distance_nm", "final_deviation_nm", "path_length_nm",
             "time_lost_s", "decisions", "wall_time_s")
     buffer = io.StringIO()
@@ -232,6 +246,14 @@ def write_figures(out: Path, records, table, behaviours, algorithms) -> list[Pat
 
 
 # -- the report ------------------------------------------------------------------------------------
+def _spread(cell: dict, rate: str) -> str:
+    """``; seeds 1.2-3.4 %`` when the cell has more than one seed."""
+    if cell.get("seeds", 1) < 2:
+        return ""
+    lo, hi = cell[f"{rate}_rate_clear_start_seed_min"], cell[f"{rate}_rate_clear_start_seed_max"]
+    return f"; {cell['seeds']} seeds {_pct(lo)}–{_pct(hi)}"
+
+
 def _markdown_table(table) -> list[str]:
     lines = ["| behaviour | algorithm | runs | D_s violated (clear start) | collisions (clear start) | min dist. mean / p5 / min (nm) | "
              "final dev. (nm) | path (nm) | time lost (min) | COLREG compliant | "
@@ -241,8 +263,8 @@ def _markdown_table(table) -> list[str]:
         checks = " | ".join(f"{_pct(c[f'{key}_rate'])} of {c[f'{key}_applicable']}" for key, _ in CHECKS)
         lines.append(
             f"| {c['behaviour']} | {c['algorithm']} | {c['complete']}/{c['runs']} | {_pct(c['violation_rate'])} "
-            f"({_pct(c['violation_rate_clear_start'])}) | {_pct(c['collision_rate'])} "
-            f"({_pct(c['collision_rate_clear_start'])}) | {_num(c['min_distance_mean_nm'])} / {_num(c['min_distance_p05_nm'])} / "
+            f"({_pct(c['violation_rate_clear_start'])}{_spread(c, 'violation')}) | {_pct(c['collision_rate'])} "
+            f"({_pct(c['collision_rate_clear_start'])}{_spread(c, 'collision')}) | {_num(c['min_distance_mean_nm'])} / {_num(c['min_distance_p05_nm'])} / "
             f"{_num(c['min_distance_min_nm'])} | {_num(c['final_deviation_mean_nm'])} | "
             f"{_num(c['path_length_mean_nm'], 1)} | {_num(c['time_lost_mean_s'] / 60.0, 1)} | "
             f"{_pct(c['colregs_compliance_rate'])} of {c['colregs_assessed']} | {checks} |")
@@ -292,7 +314,8 @@ def write_report(out: Path, records, meta: dict) -> Path:
         f"Own ship control for every run: strategy set {config['strategy_set']}, D_s "
         f"{config['safe_distance_nm']} nm (+{config['safe_distance_margin_nm']} nm margin on predicted "
         f"CPAs), T_s {config['safe_time_min']} min, t_s {config['decision_period_s']} s, decision horizon "
-        f"{config['decision_horizon_min']} min, fallback (b) `{config.get('fallback', 'game')}`. A collision is a closest approach below 0.1 nm; a "
+        f"{config['decision_horizon_min']} min, G's hedge at level 1 `{config.get('hedge', 'game')}`, fallback (b) `{config.get('fallback', 'game')}`, "
+        f"seeds {', '.join(map(str, config.get('seeds', [1])))}. A collision is a closest approach below 0.1 nm; a "
         "D_s violation a target passed closer than D_s. Final deviation is the own ship's cross-track "
         "distance from its initial course line at the end. The ships keep their speed (the "
         "controllers alter course only), so the path length is the same for every run of a "

@@ -22,9 +22,10 @@ CLAIM_FEW = (30.0, 60.0)  # % more deviation of G than NG with few strategies
 CLAIM_MANY = (200.0, 300.0)
 
 
-def _find(rows, strategy_set, algorithm, selection="min-deviation"):
+def _find(rows, strategy_set, algorithm, selection="min-deviation", rule="navgame"):
     for row in rows:
-        if (row["strategy_set"], row["algorithm"], row["selection"]) == (strategy_set, algorithm, selection):
+        if (row["strategy_set"], row["algorithm"], row["selection"], row.get("rule", "navgame")) == \
+                (strategy_set, algorithm, selection, rule):
             return row
     return None
 
@@ -62,7 +63,7 @@ def write_figures(out: Path, scenario: Scenario, rows: list[dict], runs_dir: Pat
                                     ("G", "min-deviation", "tab:red", "-s"),
                                     ("G", "min-risk", "tab:purple", "--^")):
         pts = [(r["n_strategies"], r["final_deviation_nm"]) for r in rows
-               if r["algorithm"] == alg and r["selection"] == sel]
+               if r["algorithm"] == alg and r["selection"] == sel and r.get("rule", "navgame") == "navgame"]
         if pts:
             pts.sort()
             ax.plot(*zip(*pts), style, color=colour, label=f"{alg} ({sel})")
@@ -85,9 +86,10 @@ def _fmt(x, spec=".2f"):
     return "n/a" if x is None else format(x, spec)
 
 
-def claims(rows: list[dict], selection: str = "min-deviation") -> list[dict]:
-    """Each §4.1 claim with the measured value and a verdict."""
-    dev = {(r["strategy_set"], r["algorithm"], r["selection"]): r["final_deviation_nm"] for r in rows}
+def claims(rows: list[dict], selection: str = "min-deviation", rule: str = "navgame") -> list[dict]:
+    """Each §4.1 claim with the measured value and a verdict (G under decision rule ``rule``)."""
+    dev = {(r["strategy_set"], r["algorithm"], r["selection"]): r["final_deviation_nm"] for r in rows
+           if r["algorithm"] == "NG" or r.get("rule", "navgame") == rule}
     ng = {s: dev.get((s, "NG", "min-deviation")) for s in SETS}
     g = {s: dev.get((s, "G", selection)) for s in SETS}
     out = []
@@ -145,10 +147,11 @@ def write_reproduction(out: Path, scenario_path, scenario: Scenario, rows: list[
              f"{scenario.simulation.seed}. {len(rows)} runs, {workers} worker processes, wall time "
              f"{wall:.1f} s.", "",
              "## Measured", "",
-             "| set | n | algorithm | selection | final deviation (nm) | min distance (nm) | D_s violations | back on course | targets clear | decisions | complete | wall (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| set | n | algorithm | selection | rule | final deviation (nm) | min distance (nm) | D_s violations | back on course | targets clear | decisions | complete | wall (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['strategy_set']} | {r['n_strategies']} | {r['algorithm']} | {r['selection']} | "
+                     f"{r.get('rule', 'navgame')} | "
                      f"{_fmt(r['final_deviation_nm'], '.3f')} | {_fmt(r['min_distance_nm'], '.3f')} | "
                      f"{r['ds_violations']} | {r.get('back_on_course')} | {r.get('all_targets_clear')} | "
                      f"{r['decisions']} | {r['complete']} | {r['wall_time_s']:.1f} |")
@@ -162,6 +165,13 @@ def write_reproduction(out: Path, scenario_path, scenario: Scenario, rows: list[
     lines += ["", "### Same, G with `min-risk` (eq. 7 read literally)", "",
               "| claim (§4.1) | measured | verdict |", "|---|---|---|"]
     lines += [f"| {x['claim']} | {x['measured']} | {x['verdict']} |" for x in claims(rows, "min-risk")]
+    for selection in ("min-deviation", "min-risk"):
+        if any(r.get("rule") == "article" and r["selection"] == selection for r in rows):
+            lines += ["", f"### Same, G with `{selection}` under the article's rule read literally "
+                      "(`hedge = \"game\"`, `fallback = \"game\"`)", "",
+                      "| claim (§4.1) | measured | verdict |", "|---|---|---|"]
+            lines += [f"| {x['claim']} | {x['measured']} | {x['verdict']} |"
+                      for x in claims(rows, selection, "article")]
     lines += ["", "Verdicts: a ratio 'reproduces' within a factor 1.5 of the article's value; a "
               "percentage range 'reproduces' when every measured set lies inside it.", "",
               "Figures: `figure_set_A.png` ... `figure_set_E.png` (NG green, G red, G min-risk dashed "

@@ -109,8 +109,11 @@ def _end_state(scenario: Scenario, recording: Recording, names: list[str]) -> di
             "final_course_deg": float(np.degrees(own_course))}
 
 
-def write_results(out: Path, recording: Recording, summary: dict) -> None:
-    """Write ``timeseries.csv`` then ``summary.json`` (the summary last: it marks a finished write)."""
+def write_results(out: Path, recording: Recording, summary: dict, decisions: str | None = None) -> None:
+    """Write ``timeseries.csv``, ``decisions.csv`` (when given: a run with a controller) and then
+    ``summary.json`` (the summary last: it marks a finished write)."""
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "timeseries.csv", timeseries_csv(recording))
+    if decisions is not None:
+        atomic_write_text(out / "decisions.csv", decisions)
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")

@@ -17,6 +17,7 @@ from ..cosim.recording import Recording
 from ..files import prepare_output_dir
 from ..scenario.model import Scenario
 from ..scenario.wiring import system_from_scenario
+from .decisions import decisions_csv
 from .engine import FMU_ENGINES, run_system
 from .parameters import set_start_values
 from .results import summarise, write_results
@@ -69,12 +70,13 @@ def simulate(scenario: Scenario, options: RunOptions, label: str = "run", should
 
 def run_scenario(scenario: Scenario, scenario_name: str, out: str | Path, options: RunOptions,
                  overwrite: bool = False) -> tuple[dict, Recording]:
-    """Simulate, then write ``timeseries.csv``, ``summary.json`` and ``trajectory.png`` to ``out``."""
+    """Simulate, then write ``timeseries.csv``, ``decisions.csv`` (with a controller),
+    ``summary.json`` and ``trajectory.png`` to ``out``."""
     out = prepare_output_dir(out, overwrite)
     with stop_on_signals() as flag:
         recording, wall = simulate(scenario, options, label=scenario_name, should_stop=flag)
     summary = summarise(scenario, scenario_name, recording, options.engine, wall)
-    write_results(out, recording, summary)
+    write_results(out, recording, summary, decisions_csv(scenario, recording))
     if options.figure and recording.rows > 1:
         from ..reports.figures import trajectory_figure  # matplotlib only when a figure is drawn
         try:

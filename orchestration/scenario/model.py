@@ -16,7 +16,7 @@ from typing import Annotated, Literal, Optional
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from navgame.models.behaviour import BEHAVIOURS
-from navgame.models.game import ALGORITHMS, FALLBACKS, SELECTIONS
+from navgame.models.game import ALGORITHMS, FALLBACKS, HEDGES, SELECTIONS
 from navgame.models.kinematics import position_from_range_bearing
 from navgame.models.strategies import MAX_STEPS, STRATEGY_SETS
 from navgame.models.units import deg_to_rad, nm_to_m
@@ -152,8 +152,12 @@ class Control(_Strict):
     target_max_deg: Optional[Annotated[float, Field(ge=0.0, le=180.0)]] = None
     target_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
     selection: Literal[SELECTIONS] = "min-deviation"
-    #: fallback (b): "max-dcpa" (safety first, default) or "game" (docs/architecture.md §4), navgame.models.game
-    fallback: Literal[FALLBACKS] = "max-dcpa"
+    #: fallback (b), nothing safe against course keeping: "latest-conflict" (default), "max-dcpa"
+    #: or "game" (the article read literally); docs/architecture.md §4, navgame.models.game
+    fallback: Literal[FALLBACKS] = "latest-conflict"
+    #: G at level 1, safe against course keeping only: "robust" (default), "game" (the article
+    #: read literally) or "course-keeping" (NG's choice)
+    hedge: Literal[HEDGES] = "robust"
     safe_distance_nm: Annotated[float, Field(gt=0.0, le=20.0)] = 1.0
     safe_distance_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.0
     safe_time_min: Annotated[float, Field(gt=0.0, le=240.0)] = 6.0

@@ -33,7 +33,10 @@ BEHAVIOUR_OUTPUTS = ("course_order", "course_alteration", "encounter", "decision
 SHIP_OUTPUTS = ("north", "east", "course", "yaw_rate", "rudder_angle", "speed_over_ground")
 TRACK_OUTPUTS = ("status", "range", "bearing", "course", "speed", "dcpa", "tcpa", "north", "east")
 CONTROLLER_OUTPUTS = ("course_order", "game_value", "max_risk", "most_dangerous_target",
-                      "course_alteration", "acceptable", "fallback_level", "decision_count")
+                      "course_alteration", "acceptable", "fallback_level", "decision_count",
+                      "acceptable_all", "acceptable_keeping", "chosen_by")
+#: per track slot, for the decision log
+PREDICTION_OUTPUTS = ("predicted_dcpa", "predicted_tcpa")
 
 
 def _ship_start_values(options: ShipOptions, speed_kn: float, north: float, east: float,
@@ -103,6 +106,7 @@ def controller_parameters(scenario: Scenario) -> dict:
         "algorithm": flat_code("algorithm", c.algorithm),
         "selection": flat_code("selection", c.selection),
         "fallback": flat_code("fallback", c.fallback),
+        "hedge": flat_code("hedge", c.hedge),
         "own_max_alteration": own_max,
         "own_alteration_step": own_step,
         "target_max_alteration": target_max,
@@ -226,6 +230,8 @@ def system_from_scenario(scenario: Scenario, *, capacity: int, with_tracker: boo
                         for k in range(1, len(names) + 1) for v in TRACK_OUTPUTS]
         connections.append(Connection(CONTROLLER, "course_order", OWN, "course_order"))
         probes += [Probe(CONTROLLER, v) for v in CONTROLLER_OUTPUTS]
+        probes += [Probe(CONTROLLER, f"track[{k}].{v}") for k in range(1, len(names) + 1)
+                   for v in PREDICTION_OUTPUTS]
     extra_components, extra_connections, extra_probes = _behaviour_wiring(scenario, names)
     components += extra_components
     connections += extra_connections

@@ -34,7 +34,7 @@ import numpy as np
 
 from navgame.models.behaviour import BEHAVIOURS
 from navgame.models.compliance import assess_colregs, path_length, time_lost
-from navgame.models.game import FALLBACKS
+from navgame.models.game import FALLBACKS, HEDGES
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
 
 from ..errors import InvalidInputError
@@ -50,7 +50,7 @@ __all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_
            "colregs_counts", "execute_run", "run_benchmark", "run_fingerprint", "run_metrics",
            "run_specs", "situation_seed"]
 
-RUN_FORMAT = "navgame-benchmark-run-2"
+RUN_FORMAT = "navgame-benchmark-run-3"
 #: What a benchmark run's result depends on besides models/ and fmus/ (import names).
 RUN_MODULES = store.RUN_MODULES + ("navgame.orchestration.studies.benchmark",
                                    "navgame.orchestration.studies.encounters")
@@ -72,8 +72,10 @@ class BenchmarkConfig:
     safe_time_min: float = 6.0
     decision_period_s: float = 60.0
     decision_horizon_min: float = 20.0
-    fallback: str = "max-dcpa"
-    seed: int = 1
+    fallback: str = "latest-conflict"
+    hedge: str = "robust"
+    #: base seeds: every situation runs once per seed (ARPA noise and random targets differ)
+    seeds: tuple[int, ...] = (1,)
     engine: str = "inprocess"
     retries: int = DEFAULT_RETRIES
 
@@ -86,10 +88,14 @@ class BenchmarkConfig:
                                         f"{', '.join(allowed)}")
         if self.fallback not in FALLBACKS:
             raise InvalidInputError(f"--fallback {self.fallback}: must be one of {', '.join(FALLBACKS)}")
+        if self.hedge not in HEDGES:
+            raise InvalidInputError(f"--hedge {self.hedge}: must be one of {', '.join(HEDGES)}")
         if self.engine not in ENGINES:
             raise InvalidInputError(f"--engine {self.engine}: must be one of {', '.join(ENGINES)}")
-        if not 0 <= self.seed < SEED_LIMIT:
-            raise InvalidInputError(f"--seed {self.seed}: must be in [0, 2^31)")
+        bad = [seed for seed in self.seeds if not 0 <= seed < SEED_LIMIT]
+        if bad or not self.seeds or len(set(self.seeds)) != len(self.seeds):
+            raise InvalidInputError(f"--seeds {','.join(map(str, self.seeds)) or '(empty)'}: distinct "
+                                    "whole numbers in [0, 2^31)")
         if self.retries < 0:
             raise InvalidInputError(f"--retries {self.retries}: must be >= 0")
 
@@ -98,18 +104,20 @@ class BenchmarkConfig:
                 "safe_distance_nm": self.safe_distance_nm,
                 "safe_distance_margin_nm": self.safe_distance_margin_nm,
                 "safe_time_min": self.safe_time_min, "decision_period_s": self.decision_period_s,
-                "decision_horizon_min": self.decision_horizon_min, "fallback": self.fallback}
+                "decision_horizon_min": self.decision_horizon_min, "fallback": self.fallback,
+                "hedge": self.hedge}
 
 
 @dataclass(frozen=True)
 class BenchmarkRun:
-    """One benchmark run: a situation under one algorithm and one target behaviour."""
+    """One benchmark run: a situation under one algorithm, one target behaviour and one seed."""
 
     run_id: str
     situation: str
     family: str
     algorithm: str
     behaviour: str
+    seed: int
     scenario: dict = field(hash=False, compare=False)
 
 
@@ -120,12 +128,12 @@ def situation_seed(base_seed: int, name: str) -> int:
 
 
 def benchmark_scenario(data: dict, config: BenchmarkConfig, algorithm: str, behaviour: str,
-                       name: str) -> dict:
+                       name: str, seed: int) -> dict:
     """The scenario dict of one run: the situation with control, behaviour and seed added."""
     scenario = copy.deepcopy(data)
     scenario["control"] = config.control_table(algorithm)
     scenario["behaviour"] = {"kind": behaviour, "decision_period_s": config.decision_period_s}
-    scenario.setdefault("simulation", {})["seed"] = situation_seed(config.seed, name)
+    scenario.setdefault("simulation", {})["seed"] = situation_seed(seed, name)
     for target in scenario.get("targets", []):
         target.pop("manoeuvres", None)
         target.pop("behaviour", None)
@@ -134,15 +142,18 @@ def benchmark_scenario(data: dict, config: BenchmarkConfig, algorithm: str, beha
 
 
 def run_specs(situations, config: BenchmarkConfig) -> list[BenchmarkRun]:
-    """Every (situation, algorithm, behaviour) run, validated before anything runs."""
+    """Every (situation, algorithm, behaviour, seed) run, validated before anything runs."""
     specs = []
     for situation in situations:
         for behaviour in config.behaviours:
-            for algorithm in config.algorithms:
-                data = benchmark_scenario(situation.data, config, algorithm, behaviour, situation.name)
-                scenario_from_dict(data, f"benchmark situation {situation.name}")   # fail early
-                specs.append(BenchmarkRun(f"{situation.name}__{algorithm}__{behaviour}", situation.name,
-                                     situation.family, algorithm, behaviour, data))
+            for seed in config.seeds:
+                for algorithm in config.algorithms:
+                    data = benchmark_scenario(situation.data, config, algorithm, behaviour,
+                                              situation.name, seed)
+                    scenario_from_dict(data, f"benchmark situation {situation.name}")   # fail early
+                    specs.append(BenchmarkRun(f"{situation.name}__{algorithm}__{behaviour}__s{seed}",
+                                              situation.name, situation.family, algorithm,
+                                              behaviour, seed, data))
     return specs
 
 
@@ -192,7 +203,7 @@ def execute_run(spec: BenchmarkRun, runs_dir: str, fingerprint: str, engine: str
     record = {"format": RUN_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint,
               "code": code,
               "situation": spec.situation, "family": spec.family, "algorithm": spec.algorithm,
-              "behaviour": spec.behaviour, "targets": len(scenario.targets),
+              "behaviour": spec.behaviour, "seed": spec.seed, "targets": len(scenario.targets),
               **{key: summary[key] for key in ("complete", "error", "min_distance_nm",
                                                "min_distance_by_target_nm", "ds_violations",
                                                "final_deviation_nm", "decisions", "sim_time_s",

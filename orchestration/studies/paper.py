@@ -24,28 +24,41 @@ from ..files import atomic_write_text
 from ..scenario.model import load_scenario, packaged_scenario
 from ..scenario.overrides import with_control_overrides
 
-__all__ = ["RESULT_COLUMNS", "VARIANTS", "paper_runs", "PaperRun", "run_paper_experiment"]
+__all__ = ["ARTICLE_CONTROL", "RESULT_COLUMNS", "RULES", "VARIANTS", "paper_runs", "PaperRun",
+           "run_paper_experiment"]
 
-VARIANTS = (("NG", "min-deviation"), ("G", "min-deviation"), ("G", "min-risk"))
-RESULT_COLUMNS = ("run", "strategy_set", "n_strategies", "algorithm", "selection", "complete",
+#: The decision rules compared: navgame's defaults, and the article read literally (the game
+#: solution also when no strategy is acceptable against every target manoeuvre: fallback levels
+#: 1 and 2), selected by these [control] keys. docs/safe_game_control.md says why they differ.
+RULES = ("navgame", "article")
+ARTICLE_CONTROL = {"hedge": "game", "fallback": "game"}
+#: (algorithm, selection, rule) of each run per strategy set
+VARIANTS = (("NG", "min-deviation", "navgame"), ("G", "min-deviation", "navgame"),
+            ("G", "min-risk", "navgame"), ("G", "min-deviation", "article"),
+            ("G", "min-risk", "article"))
+RESULT_COLUMNS = ("run", "strategy_set", "n_strategies", "algorithm", "selection", "rule", "complete",
                   "final_deviation_nm", "min_distance_nm", "ds_violations", "decisions",
                   "back_on_course", "all_targets_clear", "sim_time_s", "wall_time_s")
 
 
 @dataclass(frozen=True)
 class PaperRun:
+    """One run of the experiment: a strategy set under one algorithm, selection rule and rule set."""
+
     strategy_set: str
     algorithm: str
     selection: str
+    rule: str = "navgame"
 
     @property
     def name(self) -> str:
-        return f"{self.strategy_set}_{self.algorithm}_{self.selection}"
+        suffix = "" if self.rule == "navgame" else f"_{self.rule}"
+        return f"{self.strategy_set}_{self.algorithm}_{self.selection}{suffix}"
 
 
 def paper_runs(variants=VARIANTS, sets=tuple(STRATEGY_SETS)) -> list[PaperRun]:
     """Every (strategy set, variant) run of the experiment."""
-    return [PaperRun(s, a, sel) for s in sets for a, sel in variants]
+    return [PaperRun(s, *variant) for s in sets for variant in variants]
 
 
 def _run_one(scenario_path: str, spec: PaperRun, out: str, engine: str, fmu_dir: str | None,
@@ -54,6 +67,8 @@ def _run_one(scenario_path: str, spec: PaperRun, out: str, engine: str, fmu_dir:
     from ..runs.run import RunOptions, run_scenario
     from ..scenario.overrides import apply_overrides
     scenario = with_control_overrides(load_scenario(scenario_path), control_overrides)
+    if spec.rule == "article":
+        scenario = with_control_overrides(scenario, ARTICLE_CONTROL, "the article's rule")
     scenario = apply_overrides(scenario, algorithm=spec.algorithm,
                                strategy_set=spec.strategy_set, selection=spec.selection)
     options = RunOptions(engine=engine, capacity=capacity, fmu_dir=fmu_dir, progress=False)
@@ -102,7 +117,8 @@ def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = 
     if bar is not None:
         bar.close()
     wall = time.perf_counter() - start
-    rows.sort(key=lambda r: (r["strategy_set"], r["algorithm"] != "NG", r["selection"]))
+    rows.sort(key=lambda r: (r["strategy_set"], r["algorithm"] != "NG", RULES.index(r["rule"]),
+                             r["selection"]))
     atomic_write_text(out / "results.csv", _csv(rows))
     from ..reports.paper import write_figures, write_reproduction
     write_figures(out, scenario, rows, runs_dir)
@@ -116,7 +132,7 @@ def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = 
 def _row(spec: PaperRun, summary: dict) -> dict:
     return {"run": spec.name, "strategy_set": spec.strategy_set,
             "n_strategies": STRATEGY_SETS[spec.strategy_set].strategy_count, "algorithm": spec.algorithm,
-            "selection": spec.selection, "complete": summary["complete"],
+            "selection": spec.selection, "rule": spec.rule, "complete": summary["complete"],
             "final_deviation_nm": summary["final_deviation_nm"],
             "min_distance_nm": summary["min_distance_nm"], "ds_violations": summary["ds_violations"],
             "decisions": summary["decisions"], "sim_time_s": summary["sim_time_s"],

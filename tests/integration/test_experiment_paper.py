@@ -22,10 +22,12 @@ def test_paper_experiment_writes_table_figures_and_report(tmp_path, fmu_dir):
                           capture_output=True, text=True, timeout=900)
     assert proc.returncode == 0, proc.stderr
     rows = list(csv.DictReader((out / "results.csv").open()))
-    assert len(rows) == 15
-    assert {(r["strategy_set"], r["algorithm"], r["selection"]) for r in rows} == {
-        (s, a, sel) for s in "ABCDE" for a, sel in (("NG", "min-deviation"), ("G", "min-deviation"),
-                                                   ("G", "min-risk"))}
+    # navgame's rule for NG and both G selections, and G under the article's rule read literally
+    assert len(rows) == 25
+    assert {(r["strategy_set"], r["algorithm"], r["selection"], r["rule"]) for r in rows} == {
+        (s, a, sel, rule) for s in "ABCDE" for a, sel, rule in (
+            ("NG", "min-deviation", "navgame"), ("G", "min-deviation", "navgame"),
+            ("G", "min-risk", "navgame"), ("G", "min-deviation", "article"), ("G", "min-risk", "article"))}
     assert all(r["complete"] == "True" for r in rows)
     assert {r["n_strategies"] for r in rows} == {"5", "6", "7", "16", "38"}
     for s in "ABCDE":
@@ -33,9 +35,10 @@ def test_paper_experiment_writes_table_figures_and_report(tmp_path, fmu_dir):
     assert (out / "deviation_vs_strategies.png").exists()
     report = (out / "REPRODUCTION.md").read_text()
     assert "decision_horizon_min = 25" in report and "G deviates 200-300 %" in report
+    assert "under the article's rule read literally" in report
     # a second experiment into the same folder is refused, the first is kept
     again = subprocess.run([sys.executable, "-m", "navgame.orchestration.cli", "experiment", "paper",
                             "--scenario", str(scenario), "--out", str(out), "--fmu-dir", str(fmu_dir)],
                            capture_output=True, text=True, timeout=300)
     assert again.returncode == 2 and "already holds an experiment" in again.stderr
-    assert len(list(csv.DictReader((out / "results.csv").open()))) == 15
+    assert len(list(csv.DictReader((out / "results.csv").open()))) == 25

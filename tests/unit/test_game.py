@@ -4,8 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from navgame.models.game import (ControllerParameters, GameController, acceptable_strategies,
-                                 decide, dominated_columns, pure_strategy, solve_matrix_game,
+from navgame.models.game import (CHOICES, FLAT_CODES, FLAT_REAL_PARAMETERS, ControllerParameters,
+                                 GameController, acceptable_strategies, decide, dominated_columns,
+                                 first_conflict_times, pure_strategy, solve_matrix_game,
                                  solve_pure_minimax)
 from navgame.models.risk import RiskWeights, TrackedSituation, risk_matrix
 from navgame.models.strategies import StrategySet, strategy_set
@@ -221,7 +222,7 @@ def test_fallback_a_stays_safe_against_course_keeping_targets():
     # +-30 deg inside D_s, so nothing is acceptable against all columns; G falls back to the
     # strategies acceptable against course-keeping targets and plays the game among them.
     sit = _situation([(12, 180, 3.0, 0)])
-    params = _params(algorithm="G")
+    params = _params(algorithm="G", hedge="game")       # the article's rule: the game at level 1
     m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
     assert not acceptable_strategies(m, DS, params.decision_horizon, False).any()
     keeping = acceptable_strategies(m, DS, params.decision_horizon, True)
@@ -419,3 +420,102 @@ def test_max_dcpa_fallback_takes_the_strategy_with_the_largest_smallest_dcpa(alg
 def test_fallback_is_validated():
     with pytest.raises(ValueError, match="fallback"):
         ControllerParameters(fallback="pray")
+
+
+# -- navgame's rule when nothing is acceptable against every target strategy ----------------------
+#: Table 1 (seed 2) after 10 min under NG with the max-dcpa fallback, as the ArpaTracker saw it:
+#: own ship (north, east m; speed m/s; course rad), then the tracked targets k: north, east,
+#: speed, course. No alteration 0-60 deg keeps D_s against the course-keeping targets.
+TABLE1_SEED2_T600 = ((3127.2, 1803.8, 6.1672, 0.70827), {
+    1: (18624.8, 4449.5, 4.4875, 3.57978), 2: (7530.4, 1299.4, 9.1985, 4.46936),
+    3: (8809.1, -7218.1, 6.1529, 3.13392), 4: (7358.9, 1838.1, 0.1296, 3.17386),
+    5: (12852.5, 808.5, 3.1344, 0.5634), 6: (-7.6, -9065.2, 0.146, 2.4631),
+    7: (3269.7, 9179.7, 4.015, 6.26206), 8: (13809.3, 10149.6, 9.2706, 5.82499),
+    9: (8302.9, 11281.2, 7.8021, 6.28142), 10: (16224.4, -1942.4, 6.6536, 0.06259),
+    11: (12152.6, 6739.8, 0.079, 1.90314), 12: (16450.0, 8593.9, 6.2148, 6.27952),
+    13: (17399.3, -8977.1, 3.0398, 0.01436), 14: (17564.8, 1750.3, 2.5977, 0.05746)})
+
+
+def _table1_t600():
+    own, targets = TABLE1_SEED2_T600
+    rows = np.array(list(targets.values()))
+    return TrackedSituation(*own, rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3])
+
+
+def _table1_params(**kw):
+    return ControllerParameters(**{**dict(algorithm="NG", strategies=strategy_set("E"),
+                                          safe_distance_margin=nm_to_m(0.05),
+                                          decision_horizon=1800.0), **kw})
+
+
+def test_latest_conflict_clears_the_imminent_target_before_the_far_one():
+    # The mechanism of G's and NG's Table 1 violations under max-dcpa (docs/safe_game_control.md):
+    # max-dcpa weighs the stationary target 4 (conflict in ~11 min) like target 11 (~28 min away)
+    # and turns 20 deg, leaving target 4 at 0.75 nm; latest-conflict clears target 4 first.
+    sit = _table1_t600()
+    latest = decide(sit, _table1_params())
+    max_dcpa = decide(sit, _table1_params(fallback="max-dcpa"))
+    assert latest.fallback_level == max_dcpa.fallback_level == 2
+    assert (latest.chosen_by, max_dcpa.chosen_by) == ("latest-conflict", "max-dcpa")
+    target4 = list(TABLE1_SEED2_T600[1]).index(4)
+    assert max_dcpa.predicted_dcpa[target4] < nm_to_m(0.8)
+    assert latest.predicted_dcpa[target4] >= DS
+    matrix = risk_matrix(sit, strategy_set("E"), 0.0, DS, 360.0, RiskWeights())
+    first = first_conflict_times(matrix, DS, nm_to_m(0.05))
+    assert first[latest.strategy_index] >= first.max() - 60.0 > 25 * 60.0
+    assert first[max_dcpa.strategy_index] < 12 * 60.0
+
+
+def test_latest_conflict_takes_the_largest_distance_among_equally_urgent_strategies():
+    # 0.5 nm ahead on a reciprocal course: every strategy is in conflict now (TCPA within one
+    # decision period), so the rule falls to the largest smallest DCPA, like max-dcpa
+    sit = _situation([(12, 180, 0.5, 0)])
+    latest, max_dcpa = (decide(sit, _params(fallback=f)) for f in ("latest-conflict", "max-dcpa"))
+    assert latest.fallback_level == 2 and latest.strategy_index == max_dcpa.strategy_index
+
+
+def test_robust_hedge_takes_the_largest_worst_case_distance_of_the_safe_strategies():
+    # head-on at 3 nm, set D: nothing is safe against every +-30 deg target manoeuvre (level 1)
+    sit = _situation([(12, 180, 3.0, 0)])
+    params = _params(algorithm="G")
+    robust = decide(sit, params)
+    assert (robust.fallback_level, robust.chosen_by) == (1, "robust")
+    m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
+    keeping = acceptable_strategies(m, DS, params.decision_horizon, True)
+    constraining = (m.tcpa >= 0.0) & (m.tcpa <= params.decision_horizon)
+    worst = np.where(constraining, m.dcpa, np.inf).min(axis=(1, 2))
+    assert keeping[robust.strategy_index]
+    assert worst[robust.strategy_index] == pytest.approx(worst[keeping].max(), abs=1.0)
+    others = {h: decide(sit, _params(algorithm="G", hedge=h)) for h in ("game", "course-keeping")}
+    assert others["course-keeping"].strategy_index == int(np.flatnonzero(keeping)[0])
+    assert all(worst[robust.strategy_index] >= worst[d.strategy_index] for d in others.values())
+
+
+def test_a_decision_reports_what_the_log_needs():
+    sit = _situation(HEAD_ON_AND_CROSSING)
+    for algorithm in ("G", "NG"):
+        params = _params(algorithm=algorithm)
+        d = decide(sit, params)
+        m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
+        assert d.acceptable_keeping == int(acceptable_strategies(m, DS, params.decision_horizon, True).sum())
+        assert d.acceptable_all == (int(acceptable_strategies(m, DS, params.decision_horizon, False).sum())
+                                    if algorithm == "G" else d.acceptable_keeping)
+        j0 = params.strategies.course_keeping_index
+        assert d.predicted_dcpa.tolist() == m.dcpa[d.strategy_index, :, j0].tolist()
+        assert d.predicted_tcpa.tolist() == m.tcpa[d.strategy_index, :, j0].tolist()
+        assert d.chosen_by in CHOICES and d.chosen_by == "min-deviation"
+    assert decide(_situation([]), _params()).chosen_by == "no-threat"
+
+
+def test_flat_parameters_round_trip_with_codes_from_the_choice_tuples():
+    values = {name: 0.5 for name in FLAT_REAL_PARAMETERS}
+    values.update(own_max_alteration=math.radians(60), own_alteration_step=math.radians(5),
+                  target_max_alteration=math.radians(30), target_alteration_step=math.radians(30),
+                  safe_distance=DS, safe_time=360.0, decision_period=60.0, decision_horizon=1200.0)
+    for name, choices in FLAT_CODES.items():
+        for code, choice in enumerate(choices):
+            params = ControllerParameters.from_flat({**values, **{n: 0 for n in FLAT_CODES}, name: code})
+            assert getattr(params, name) == choice
+    with pytest.raises(ValueError, match="hedge = 3"):
+        ControllerParameters.from_flat({**values, **{n: 0 for n in FLAT_CODES}, "hedge": 3})
+    assert ControllerParameters().fallback == "latest-conflict" and ControllerParameters().hedge == "robust"

@@ -1,0 +1,92 @@
+"""The decision log of a run, ``decisions.csv``: one row per decision of the GameController.
+
+Read from the controller's recorded outputs (so every engine writes the same log): a decision
+taken in the communication step that starts at ``t`` is published at the end of that step, so
+the row where ``controller.decision_count`` goes up belongs to the previous row's time. Columns:
+
+``time_s, decision, fallback_level, acceptable_all, acceptable_keeping, alteration_deg,
+course_order_deg, game_value, max_risk, most_dangerous_target, chosen_by``, then per target
+``<name>.dcpa_nm, <name>.tcpa_min``: the DCPA and TCPA the decision predicted for the ordered
+strategy with that target keeping course (empty when the target was not tracked then).
+``acceptable_all``/``acceptable_keeping`` count the own strategies acceptable against every
+target strategy and against course keeping; ``chosen_by`` names what chose the strategy
+(:data:`navgame.models.game.CHOICES`); ``most_dangerous_target`` is the target number (0: none).
+"""
+from __future__ import annotations
+
+import csv
+import io
+import math
+
+import numpy as np
+
+from navgame.models.game import CHOICES
+from navgame.models.units import m_to_nm, rad_to_deg
+
+from ..cosim.recording import Recording
+from ..scenario.model import CONTROLLER, Scenario
+
+__all__ = ["DECISION_COLUMNS", "decision_rows", "decisions_csv"]
+
+#: The columns before the per-target ones.
+DECISION_COLUMNS = ("time_s", "decision", "fallback_level", "acceptable_all", "acceptable_keeping",
+                    "alteration_deg", "course_order_deg", "game_value", "max_risk",
+                    "most_dangerous_target", "chosen_by")
+
+
+def _target_columns(names: list[str]) -> list[str]:
+    return [f"{name}.{quantity}" for name in names for quantity in ("dcpa_nm", "tcpa_min")]
+
+
+def decision_rows(scenario: Scenario, recording: Recording) -> list[dict]:
+    """One dict per decision (see the module docstring); empty without a controller."""
+    count = f"{CONTROLLER}.decision_count"
+    if count not in recording.columns or recording.rows < 2:
+        return []
+
+    def at(name: str, row: int) -> float:
+        return float(recording.column(f"{CONTROLLER}.{name}")[row])
+    decided = np.flatnonzero(np.diff(recording.column(count)) > 0) + 1
+    names = scenario.target_names()
+    rows = []
+    for row in decided:
+        entry = {
+            "time_s": float(recording.times[row - 1]),
+            "decision": int(at("decision_count", row)),
+            "fallback_level": int(at("fallback_level", row)),
+            "acceptable_all": int(at("acceptable_all", row)),
+            "acceptable_keeping": int(at("acceptable_keeping", row)),
+            "alteration_deg": float(rad_to_deg(at("course_alteration", row))),
+            "course_order_deg": float(rad_to_deg(at("course_order", row))),
+            "game_value": at("game_value", row),
+            "max_risk": at("max_risk", row),
+            "most_dangerous_target": int(at("most_dangerous_target", row)),
+            "chosen_by": CHOICES[int(at("chosen_by", row))],
+        }
+        for k, name in enumerate(names, start=1):
+            dcpa, tcpa = at(f"track[{k}].predicted_dcpa", row), at(f"track[{k}].predicted_tcpa", row)
+            tracked = dcpa >= 0.0
+            entry[f"{name}.dcpa_nm"] = float(m_to_nm(dcpa)) if tracked else None
+            entry[f"{name}.tcpa_min"] = tcpa / 60.0 if tracked else None
+        rows.append(entry)
+    return rows
+
+
+def _cell(value) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return ""
+    return repr(value) if isinstance(value, float) else str(value)
+
+
+def decisions_csv(scenario: Scenario, recording: Recording) -> str | None:
+    """``decisions.csv`` text, or None for a run without a controller."""
+    rows = decision_rows(scenario, recording)
+    if f"{CONTROLLER}.decision_count" not in recording.columns:
+        return None
+    columns = list(DECISION_COLUMNS) + _target_columns(scenario.target_names())
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([_cell(row[c]) for c in columns])
+    return buf.getvalue()
