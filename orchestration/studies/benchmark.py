@@ -43,7 +43,7 @@ from ..runs.results import summarise
 from ..scenario.model import SEED_LIMIT, scenario_from_dict
 from ..scenario.wiring import OWN
 from . import store
-from .dask_sweep import DEFAULT_RETRIES, Task, run_recorded_tasks
+from .dask_sweep import DEFAULT_RETRIES, Task, progress_bar, run_recorded_tasks
 
 __all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_MODULES",
            "benchmark_scenario", "BenchmarkConfig", "BenchmarkResult", "BenchmarkRun",
@@ -246,14 +246,6 @@ def _open_out(out: Path) -> None:
                                 "benchmark; choose another directory")
 
 
-def _progress(total: int, initial: int, enabled: bool):
-    if not enabled:
-        return lambda outcome: None, lambda: None
-    from tqdm import tqdm
-    bar = tqdm(total=total, initial=initial, unit="run", desc="benchmark", mininterval=0.5)
-    return (lambda outcome: bar.update(1)), bar.close
-
-
 def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = None, *,
                   scheduler: str | None = None, workers: int = 2, progress: bool = True,
                   label: str = "full", report_only: bool = False) -> BenchmarkResult:
@@ -294,7 +286,7 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
         tasks = [Task(f"navgame-benchmark-{expected[s.run_id]}-{s.run_id}", execute_run,
                       (s, str(runs_dir.resolve()), expected[s.run_id], config.engine, code))
                  for s in pending]
-        update, close = _progress(len(specs), reused, progress)
+        update, close = progress_bar(len(specs), reused, progress, "benchmark")
         try:
             run_recorded_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)},
                                runs_dir, store.write_run_file, scheduler, workers, config.retries, update,

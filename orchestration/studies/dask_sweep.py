@@ -22,8 +22,7 @@ from typing import Any, Callable, Iterator
 
 from ..errors import InvalidInputError
 
-__all__ = ["CONNECT_TIMEOUT_S", "DEFAULT_RETRIES", "dask_client", "Outcome", "run_recorded_tasks",
-           "run_tasks", "Task"]
+__all__ = ["CONNECT_TIMEOUT_S", "DEFAULT_RETRIES", "dask_client", "Outcome", "progress_bar", "run_recorded_tasks", "run_tasks", "Task"]
 
 #: Seconds to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT_S = 20
@@ -121,3 +120,12 @@ def run_tasks(client, tasks: list[Task], retries: int = DEFAULT_RETRIES,
         if progress is not None:
             progress(outcome)
     return outcomes
+
+
+def progress_bar(total: int, initial: int, enabled: bool, label: str):
+    """A tqdm bar counting finished runs: ``(update(outcome), close())``; no-ops when disabled."""
+    if not enabled:
+        return lambda outcome: None, lambda: None
+    from tqdm import tqdm
+    bar = tqdm(total=total, initial=initial, unit="run", desc=label, mininterval=0.5)
+    return (lambda outcome: bar.update(1)), bar.close

@@ -57,7 +57,7 @@ from ..scenario.model import Scenario, load_scenario, scenario_from_dict
 from ..scenario.overrides import apply_overrides
 from ..scenario.wiring import CONTROLLER, controller_model_parameters
 from . import store
-from .dask_sweep import DEFAULT_RETRIES, Task, run_recorded_tasks
+from .dask_sweep import DEFAULT_RETRIES, Task, progress_bar, run_recorded_tasks
 
 __all__ = ["AXES", "CSV_COLUMNS", "ENGINES", "NOISE_SIGMA_KEYS", "RUN_FORMAT", "SENSOR_BIAS_KEYS",
            "SI_CONVERSION", "assemble_rows", "Axis", "code_fingerprint", "execute_run",
@@ -396,14 +396,6 @@ def _open_sweep(out: Path, base: Scenario, config: SweepConfig, scenario_path: P
     return current
 
 
-def _progress(total: int, initial: int, enabled: bool):
-    if not enabled:
-        return lambda outcome: None, lambda: None
-    from tqdm import tqdm
-    bar = tqdm(total=total, initial=initial, unit="run", desc="sensitivity", mininterval=0.5)
-    return (lambda outcome: bar.update(1)), bar.close
-
-
 def _execute(pending: list[SensitivityRun], runs_dir: Path, sweep_fingerprint: str,
              config: SweepConfig, scheduler: str | None, workers: int, progress, records: dict,
              failures: dict) -> None:
@@ -450,7 +442,7 @@ def run_sensitivity(scenario_path: str | Path, out: str | Path, config: SweepCon
     if pending and report_only:
         failures.update({spec.run_id: "no run file (--report-only runs nothing)" for spec in pending})
     elif pending:
-        update, close = _progress(len(specs), reused, progress)
+        update, close = progress_bar(len(specs), reused, progress, "sensitivity")
         try:
             _execute(pending, runs_dir, sweep["fingerprint"], config, scheduler, workers, update,
                      records, failures)
