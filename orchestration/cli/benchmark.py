@@ -41,6 +41,10 @@ def register(subparsers) -> None:
     p.add_argument("--seeds", type=comma_list, default=("1",),
                    help="comma-separated base seeds; every situation runs once per seed (ARPA noise "
                         "and random targets differ; default 1)")
+    p.add_argument("--oracle", type=comma_list, default=("keep-course", "colregs"),
+                   help="behaviours whose situations get the oracle, the best constant own alteration "
+                        "against the targets as they actually move (default keep-course,colregs; "
+                        "'none' for no oracle)")
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: rebuild BENCHMARK.md, the tables and figures from the run "
                         "files in --out (also when the navgame code changed since)")
@@ -76,7 +80,8 @@ def cmd_benchmark(args) -> int:
     config = BenchmarkConfig(algorithms=tuple(dict.fromkeys(a.upper() for a in args.algorithms)),
                              behaviours=tuple(dict.fromkeys(args.behaviours)), engine=args.engine,
                              seeds=_seeds(args.seeds), retries=args.retries, fallback=args.fallback,
-                             hedge=args.hedge)
+                             hedge=args.hedge,
+                             oracle_behaviours=() if args.oracle == ("none",) else tuple(args.oracle))
     situations = selected_situations(args.situation_set, args.families)
     result = run_benchmark(situations, args.out, config, scheduler=args.scheduler,
                            workers=args.workers, label=args.situation_set,

@@ -6,7 +6,8 @@ some failed, 2 on invalid input.
 """
 from __future__ import annotations
 
-from .options import add_sweep_options, failed_runs_status, progress_wanted
+from ..errors import InvalidInputError
+from .options import add_sweep_options, comma_list, failed_runs_status, progress_wanted
 
 __all__ = ["cmd_seeds", "register"]
 
@@ -22,6 +23,9 @@ def register(sub) -> None:
     p.add_argument("--seeds", default="1-20", help="seeds: ranges and lists, e.g. 1-20 or 1,2,5 "
                    "(default 1-20)")
     p.add_argument("--sets", default="ABCDE", help="strategy sets (default ABCDE)")
+    p.add_argument("--variants", type=comma_list, default=None,
+                   help="comma-separated subset of NG, G, G-min-risk, G-article, G-article-min-risk "
+                        "(default all)")
     p.add_argument("--control", action="append", default=[], metavar="KEY=VALUE",
                    help="override a [control] key for every run (repeatable; VALUE is TOML)")
     add_sweep_options(p)
@@ -31,8 +35,14 @@ def register(sub) -> None:
 def cmd_seeds(args) -> int:
     """Run (or finish) the seed sweep into ``--out``; 3 when runs failed."""
     from ..scenario.overrides import parse_control_overrides
+    from ..studies.paper import VARIANT_NAMES, VARIANTS
     from ..studies.seeds import SeedsConfig, parse_seeds, run_seeds
-    config = SeedsConfig(seeds=parse_seeds(args.seeds), sets=tuple(args.sets.upper()),
+    unknown = [v for v in args.variants or () if v not in VARIANT_NAMES]
+    if unknown or args.variants == ():
+        raise InvalidInputError(f"--variants {','.join(args.variants)}: each must be one of "
+                                f"{', '.join(VARIANT_NAMES)}")
+    variants = tuple(VARIANT_NAMES[v] for v in dict.fromkeys(args.variants)) if args.variants else VARIANTS
+    config = SeedsConfig(seeds=parse_seeds(args.seeds), sets=tuple(args.sets.upper()), variants=variants,
                          engine=args.engine, retries=args.retries,
                          control_overrides=parse_control_overrides(args.control))
     result = run_seeds(args.out, config, scenario_path=args.scenario, scheduler=args.scheduler,

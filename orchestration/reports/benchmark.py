@@ -17,7 +17,7 @@ import numpy as np
 from ..files import atomic_write_text
 from .figures import ALGORITHM_COLOURS, new_figure, save_figure
 
-__all__ = ["CHECKS", "FIGURES", "aggregate", "aggregate_table", "findings", "paired", "runs_csv",
+__all__ = ["CHECKS", "FIGURES", "aggregate", "aggregate_table", "findings", "oracle_table", "paired", "runs_csv",
            "table_csv", "write_figures", "write_report"]
 
 CHECKS = (("starboard_when_give_way", "give-way: starboard"),
@@ -287,7 +287,50 @@ def _family_table(records, behaviours, algorithms) -> list[str]:
     return lines
 
 
-def write_report(out: Path, records, meta: dict) -> Path:
+def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | None = None) -> list[dict]:
+    """Per (behaviour with an oracle, algorithm): the D_s violations in situations the oracle can
+    keep clear (the controller's fault) and in those it cannot (the action space's)."""
+    keeps = {(o["situation"], o["behaviour"]): bool(o["keeps_clear"]) for o in oracles}
+    rows = []
+    for behaviour in behaviours:
+        situations = {s for s, b in keeps if b == behaviour}
+        if not situations:
+            continue
+        if clear_start is not None:
+            situations &= clear_start
+        clear = {s for s in situations if keeps[(s, behaviour)]}
+        for algorithm in algorithms:
+            runs = [r for r in _complete(records) if r["behaviour"] == behaviour
+                    and r["algorithm"] == algorithm and r["situation"] in situations]
+            fault = [r for r in runs if r["situation"] in clear]
+            space = [r for r in runs if r["situation"] not in clear]
+            rows.append({"behaviour": behaviour, "algorithm": algorithm, "situations": len(situations),
+                         "oracle_keeps_clear": len(clear), "runs": len(runs),
+                         "violations_oracle_clear": sum(r["ds_violations"] > 0 for r in fault),
+                         "runs_oracle_clear": len(fault),
+                         "violations_oracle_not_clear": sum(r["ds_violations"] > 0 for r in space),
+                         "runs_oracle_not_clear": len(space),
+                         "controller_faults": sorted({f"{r['situation']} (seed {r.get('seed', 1)})"
+                                                      for r in fault if r["ds_violations"] > 0})})
+    return rows
+
+
+def _oracle_lines(rows) -> list[str]:
+    lines = ["| behaviour | algorithm | situations (clear start) | oracle keeps D_s | runs violating D_s where the oracle keeps it (controller) | where it cannot (action space) |",
+             "|---|---|---|---|---|---|"]
+    for o in rows:
+        lines.append(f"| {o['behaviour']} | {o['algorithm']} | {o['situations']} | {o['oracle_keeps_clear']} | "
+                     f"{o['violations_oracle_clear']} of {o['runs_oracle_clear']} | "
+                     f"{o['violations_oracle_not_clear']} of {o['runs_oracle_not_clear']} |")
+    faults = [(o["behaviour"], o["algorithm"], f) for o in rows for f in o["controller_faults"]]
+    if faults:
+        lines += ["", "Runs violating D_s where the oracle keeps it: "
+                  + "; ".join(f"{a} under {b}: `{f}`" for b, a, f in faults[:40])
+                  + (f" (and {len(faults) - 40} more)" if len(faults) > 40 else "") + "."]
+    return lines
+
+
+def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
     """``table.csv``, ``runs.csv``, the figures and ``BENCHMARK.md`` in ``out``."""
     out = Path(out)
     config = meta["config"]
@@ -328,6 +371,19 @@ def write_report(out: Path, records, meta: dict) -> Path:
     if clear_start is not None:
         lines += ["", f"In parentheses: over the {len(clear_start)} of {len(starts)} situations whose "
                   "targets all start at least D_s away (the others violate D_s at t = 0)."]
+    oracle_rows = oracle_table(records, oracles, behaviours, algorithms, clear_start)
+    if oracle_rows:
+        lines += ["", "## The oracle: the controller's fault or the action space's", "",
+                  "For each situation (clear start) the oracle runs every constant own alteration of "
+                  f"strategy set {config['strategy_set']} from t = 0, with perfect information, against the targets "
+                  "as they actually move (their behaviour components react to it), and keeps the "
+                  "largest smallest distance (`navgame.orchestration.studies.oracle`). A violation in "
+                  "a situation the oracle keeps clear of D_s is the controller's fault; one it "
+                  "cannot is the action space's (constant alterations only: a smarter sequence might "
+                  "still do better, so this counts the action space's share generously).", ""]
+        lines += _oracle_lines(oracle_rows)
+        atomic_write_text(out / "oracle.csv", table_csv([{k: v for k, v in o.items() if k != "controller_faults"}
+                                                          for o in oracle_rows]))
     lines += ["", "COLREG checks are of the own ship towards each target whose encounter was assessed "
               "(risk of collision within the assessment range; `navgame.models.compliance.assess_colregs`): "
               "rate passed of applicable.", "",

@@ -45,15 +45,18 @@ from ..scenario.wiring import OWN
 from . import store
 from .dask_sweep import DEFAULT_RETRIES, Task, progress_bar, run_recorded_tasks
 
-__all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_MODULES",
+__all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "ORACLE_FORMAT", "ORACLE_MODULES", "RUN_FORMAT", "RUN_MODULES", "OracleRun", "execute_oracle", "oracle_specs",
            "benchmark_scenario", "BenchmarkConfig", "BenchmarkResult", "BenchmarkRun",
            "colregs_counts", "execute_run", "run_benchmark", "run_fingerprint", "run_metrics",
            "run_specs", "situation_seed"]
 
 RUN_FORMAT = "navgame-benchmark-run-3"
+ORACLE_FORMAT = "navgame-benchmark-oracle-1"
 #: What a benchmark run's result depends on besides models/ and fmus/ (import names).
 RUN_MODULES = store.RUN_MODULES + ("navgame.orchestration.studies.benchmark",
                                    "navgame.orchestration.studies.encounters")
+#: What an oracle record depends on.
+ORACLE_MODULES = RUN_MODULES + ("navgame.orchestration.studies.oracle",)
 #: A closest approach below this is a collision (the issue's definition).
 COLLISION_DISTANCE_NM = 0.1
 ALGORITHMS = ("G", "NG")
@@ -76,10 +79,17 @@ class BenchmarkConfig:
     hedge: str = "robust"
     #: base seeds: every situation runs once per seed (ARPA noise and random targets differ)
     seeds: tuple[int, ...] = (1,)
+    #: behaviours whose situations get the oracle (:mod:`.oracle`): the best any constant own
+    #: alteration achieves against the targets as they actually move
+    oracle_behaviours: tuple[str, ...] = ("keep-course", "colregs")
     engine: str = "inprocess"
     retries: int = DEFAULT_RETRIES
 
     def __post_init__(self):
+        unknown = [v for v in self.oracle_behaviours if v not in BEHAVIOURS]
+        if unknown:
+            raise InvalidInputError(f"--oracle {','.join(self.oracle_behaviours)}: each must be one of "
+                                    f"{', '.join(BEHAVIOURS)}, or none")
         for name, values, allowed in (("--algorithms", self.algorithms, ALGORITHMS),
                                       ("--behaviours", self.behaviours, BEHAVIOURS)):
             unknown = [v for v in values if v not in allowed]
@@ -237,6 +247,63 @@ def run_fingerprint(spec: BenchmarkRun, engine: str, code: str) -> str:
     return hashlib.sha256(f"{text}:{code}".encode()).hexdigest()[:16]
 
 
+@dataclass(frozen=True)
+class OracleRun:
+    """The oracle of one situation under one target behaviour (its first seed's scenario)."""
+
+    run_id: str
+    situation: str
+    behaviour: str
+    scenario: dict = field(hash=False, compare=False)
+
+
+def oracle_specs(situations, config: BenchmarkConfig) -> list[OracleRun]:
+    """One oracle per (situation, behaviour of :attr:`BenchmarkConfig.oracle_behaviours`)."""
+    return [OracleRun(f"oracle__{situation.name}__{behaviour}", situation.name, behaviour,
+                      benchmark_scenario(situation.data, config, "G", behaviour, situation.name,
+                                         config.seeds[0]))
+            for situation in situations for behaviour in config.behaviours
+            if behaviour in config.oracle_behaviours]
+
+
+def execute_oracle(spec: OracleRun, runs_dir: str, fingerprint: str, strategy_set: str,
+                   safe_distance_nm: float) -> dict:
+    """Task body: the oracle of one situation and behaviour, written as its own record."""
+    from .oracle import oracle_record
+    record = {**oracle_record(spec.situation, spec.behaviour, spec.scenario, strategy_set,
+                              safe_distance_nm),
+              "format": ORACLE_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint}
+    store.write_run_file(Path(runs_dir), record)
+    return record
+
+
+def _run_oracles(situations, config: BenchmarkConfig, runs_dir: Path, report_only: bool,
+                 scheduler, workers, progress, failures: dict) -> dict[str, dict]:
+    """The oracle records (reused when their fingerprint matches, else run as Dask tasks)."""
+    specs = oracle_specs(situations, config)
+    if not specs:
+        return {}
+    code = store.code_fingerprint(ORACLE_MODULES)
+    expected = {s.run_id: hashlib.sha256(json.dumps(
+        {"format": ORACLE_FORMAT, "scenario": s.scenario, "code": code}, sort_keys=True).encode()).hexdigest()[:16]
+        for s in specs}
+    records = store.read_runs(runs_dir, ORACLE_FORMAT, expected,
+                              fingerprint=None if report_only else expected)
+    pending = [] if report_only else [s for s in specs if s.run_id not in records]
+    if pending:
+        tasks = [Task(f"navgame-oracle-{expected[s.run_id]}-{s.run_id}", execute_oracle,
+                      (s, str(runs_dir.resolve()), expected[s.run_id], config.strategy_set,
+                       config.safe_distance_nm)) for s in pending]
+        update, close = progress_bar(len(specs), len(records), progress, "oracle")
+        try:
+            run_recorded_tasks(tasks, {t.key: s.run_id for t, s in zip(tasks, pending)}, runs_dir,
+                               store.write_run_file, scheduler, workers, config.retries, update,
+                               records, failures)
+        finally:
+            close()
+    return records
+
+
 def _open_out(out: Path) -> None:
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out {out}: exists and is not a directory")
@@ -296,6 +363,11 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
     failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()
                      if not rec.get("complete")})
     ordered = [records[s.run_id] for s in specs if s.run_id in records]
+    oracle_dir = out / "oracle"
+    if not report_only:
+        oracle_dir.mkdir(parents=True, exist_ok=True)
+    oracles = _run_oracles(situations, config, oracle_dir, report_only, scheduler, workers, progress,
+                           failures)
     wall = time.perf_counter() - start
     meta = {"label": label, "situations": len(situations), "runs": len(specs),
             "executed": len(pending), "reused": reused, "failures": failures,
@@ -307,6 +379,6 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
             "initial_min_range_nm": {s.name: min(t["distance_nm"] for t in s.data["targets"])
                                      for s in situations}}
     from ..reports.benchmark import write_report
-    write_report(out, ordered, meta)
+    write_report(out, ordered, meta, list(oracles.values()))
     atomic_write_text(out / "benchmark.json", json.dumps(meta, indent=2) + "\n")
     return BenchmarkResult(ordered, len(specs), reused, len(pending), failures, wall)

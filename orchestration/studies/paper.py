@@ -24,7 +24,7 @@ from ..files import atomic_write_text
 from ..scenario.model import load_scenario, packaged_scenario
 from ..scenario.overrides import with_control_overrides
 
-__all__ = ["ARTICLE_CONTROL", "RESULT_COLUMNS", "RULES", "VARIANTS", "paper_runs", "PaperRun",
+__all__ = ["ARTICLE_CONTROL", "RESULT_COLUMNS", "RULES", "VARIANT_NAMES", "VARIANTS", "paper_runs", "PaperRun",
            "run_paper_experiment"]
 
 #: The decision rules compared: navgame's defaults, and the article read literally (the game
@@ -36,6 +36,9 @@ ARTICLE_CONTROL = {"hedge": "game", "fallback": "game"}
 VARIANTS = (("NG", "min-deviation", "navgame"), ("G", "min-deviation", "navgame"),
             ("G", "min-risk", "navgame"), ("G", "min-deviation", "article"),
             ("G", "min-risk", "article"))
+#: short names of the variants (``navgame seeds --variants``)
+VARIANT_NAMES = {"NG": VARIANTS[0], "G": VARIANTS[1], "G-min-risk": VARIANTS[2],
+                 "G-article": VARIANTS[3], "G-article-min-risk": VARIANTS[4]}
 RESULT_COLUMNS = ("run", "strategy_set", "n_strategies", "algorithm", "selection", "rule", "complete",
                   "final_deviation_nm", "min_distance_nm", "ds_violations", "decisions",
                   "back_on_course", "all_targets_clear", "sim_time_s", "wall_time_s")

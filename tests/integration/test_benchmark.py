@@ -31,7 +31,7 @@ def benchmark_dir(tmp_path_factory):
 def test_every_run_of_the_reduced_set_is_written_once(benchmark_dir):
     out, result = benchmark_dir
     situations = reduced_set()
-    expected = {f"{s.name}__{a}__{b}" for s in situations for a in ("G", "NG") for b in BEHAVIOURS}
+    expected = {f"{s.name}__{a}__{b}__s1" for s in situations for a in ("G", "NG") for b in BEHAVIOURS}
     assert {p.stem for p in (out / "runs").glob("*.json")} == expected
     rows = list(csv.DictReader((out / "runs.csv").open()))
     assert {r["run_id"] for r in rows} == expected and len(rows) == len(expected)
@@ -39,6 +39,26 @@ def test_every_run_of_the_reduced_set_is_written_once(benchmark_dir):
     assert f"{len(expected)} runs (0 reused, {len(expected)} run now)" in result.stdout
     assert {s.family for s in situations} >= {"head-on", "crossing-give-way", "crossing-stand-on",
                                               "overtaking", "overtaken", "multi-ship", "trafficgen"}
+    # one oracle per situation under the course-keeping and the COLREG-following targets
+    oracles = {p.stem for p in (out / "oracle").glob("*.json")}
+    assert oracles == {f"oracle__{s.name}__{b}" for s in situations for b in ("keep-course", "colregs")}
+
+
+def test_the_oracle_splits_the_violations_between_controller_and_action_space(benchmark_dir):
+    out, _ = benchmark_dir
+    text = (out / "BENCHMARK.md").read_text()
+    assert "## The oracle: the controller's fault or the action space's" in text
+    rows = list(csv.DictReader((out / "oracle.csv").open()))
+    assert {(r["behaviour"], r["algorithm"]) for r in rows} == {
+        (b, a) for b in ("keep-course", "colregs") for a in ("G", "NG")}
+    for r in rows:
+        assert int(r["runs_oracle_clear"]) + int(r["runs_oracle_not_clear"]) == int(r["runs"])
+        assert int(r["oracle_keeps_clear"]) <= int(r["situations"])
+    records = [json.loads(p.read_text()) for p in (out / "oracle").glob("*.json")]
+    for o in records:
+        by_alteration = o["min_distance_by_alteration_nm"]
+        assert o["best_min_distance_nm"] == pytest.approx(max(by_alteration.values()))
+        assert o["keeps_clear"] == (o["best_min_distance_nm"] >= 1.0)
 
 
 def test_run_records_hold_the_metrics_and_the_behaviours_acted(benchmark_dir):
@@ -88,6 +108,13 @@ def test_a_restart_reuses_every_run(benchmark_dir):
                       str(out), "--no-progress")
     assert result.returncode == 0, result.stderr[-2000:]
     assert f"{2 * len(reduced_set())} runs ({2 * len(reduced_set())} reused, 0 run now)" in result.stdout
+    # and so does a second seed: only its runs are new
+    result = _navgame("benchmark", "--set", "reduced", "--behaviours", "keep-course", "--seeds", "1,2",
+                      "--oracle", "none", "--out", str(out), "--no-progress")
+    assert result.returncode == 0, result.stderr[-2000:]
+    n = 2 * len(reduced_set())
+    assert f"{2 * n} runs ({n} reused, {n} run now)" in result.stdout
+    assert len(list((out / "runs").glob("*__s2.json"))) == n
 
 
 @pytest.mark.parametrize("args,needle", [
@@ -96,6 +123,10 @@ def test_a_restart_reuses_every_run(benchmark_dir):
     (["--families", "submarine"], "--families submarine"),
     (["--workers", "0"], "--workers"),
     (["--set", "everything"], "--set"),
+    (["--seeds", "1,x"], "--seeds"),
+    (["--seeds", "1,1"], "--seeds"),
+    (["--oracle", "chase"], "--oracle"),
+    (["--hedge", "pray"], "--hedge"),
 ])
 def test_bad_options_are_refused_with_exit_2(tmp_path, args, needle):
     out = tmp_path / "out"
