@@ -4,5 +4,7 @@
 * :mod:`.sensitivity` -- the §4.2 sensitivity of the collision risk to state errors (eq. 10).
 * :mod:`.benchmark` -- the encounter benchmark: G against NG under four target behaviours.
 * :mod:`.encounters`, :mod:`.trafficgen_catalogue` -- the benchmark's situations.
+* :mod:`.oracle` -- the benchmark's oracle: the best constant own alteration against the
+  targets as they actually move (is a D_s violation the controller's fault or the action space's?).
 * :mod:`.dask_sweep` -- runs as Dask tasks; :mod:`.store` -- their run files and fingerprints.
 """
