@@ -1,7 +1,8 @@
 """Cost of the benchmark oracle (orchestration/studies/oracle.py) per (situation, behaviour).
 
-Run: ``python tests/benchmarks/bench_oracle.py [--sample N] [--behaviours keep-course,colregs]``
-(not collected by pytest: pytest's testpaths exclude tests/benchmarks).
+Run: ``python tests/benchmarks/bench_oracle.py [--sample N] [--behaviours keep-course,colregs]``,
+or ``--optimisations`` for what the oracle's choices buy on one candidate (not collected by
+pytest: pytest's testpaths exclude tests/benchmarks).
 
 In this one process (one core, inprocess engine, strategy set E: 13 candidate runs each), times
 :func:`~navgame.orchestration.studies.oracle.oracle_record` on the benchmark's reduced set and
@@ -9,18 +10,27 @@ on ``N`` situations of the full set taken at an even stride (so families appear 
 proportions), for each behaviour, on the scenarios the benchmark builds
 (:func:`~navgame.orchestration.studies.benchmark.benchmark_scenario`, algorithm G). A first,
 untimed call warms the process up (slave classes, caches), as a Dask worker is after its first
-task. Prints each timing (wall and this process's CPU time), the means, and what the full set under
+task. ``--optimisations`` times one candidate (30 deg) three ways, best of three CPU times:
+as the oracle builds it, with every probe of the system recorded, and with the ArpaTracker; and
+a keep-course candidate with and without its TargetBehaviour component. Prints each timing (wall and this process's CPU time), the means, and what the full set under
 the behaviours costs on one core and on two workers, from the sample's mean CPU times.
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import math
 import statistics
 import time
 
+import numpy as np
+
 from navgame.orchestration.studies.benchmark import BenchmarkConfig, benchmark_scenario
 from navgame.orchestration.studies.encounters import all_situations, reduced_set
-from navgame.orchestration.studies.oracle import oracle_record
+from navgame.orchestration.runs.engine import run_system
+from navgame.orchestration.scenario.model import scenario_from_dict
+from navgame.orchestration.scenario.wiring import BEHAVIOUR_SUFFIX, system_from_scenario
+from navgame.orchestration.studies.oracle import oracle_record, oracle_scenario, oracle_systems
 
 
 def _time(situations, behaviours, config, label):
@@ -46,13 +56,53 @@ def _time(situations, behaviours, config, label):
     return cpu
 
 
+def _cpu(system, repeats=3):
+    """Best CPU time of ``repeats`` runs of ``system`` and the recording of the last."""
+    best = math.inf
+    for _ in range(repeats):
+        start = time.process_time()
+        recording = run_system(system, "inprocess", None, 20)
+        best = min(best, time.process_time() - start)
+    return best, recording
+
+
+def _optimisations(config) -> None:
+    alteration = math.radians(30.0)
+    for s in (reduced_set()[0], reduced_set()[5]):
+        data = benchmark_scenario(s.data, config, "G", "colregs", s.name, config.seeds[0])
+        (ours,) = oracle_systems(data, (alteration,))
+        candidate = scenario_from_dict(oracle_scenario(data, alteration))
+        every_probe = dataclasses.replace(
+            ours, probes=system_from_scenario(candidate, capacity=20, with_tracker=False).probes)
+        tracked = system_from_scenario(candidate, capacity=20, with_tracker=True)
+        run_system(ours, "inprocess", None, 20)                          # warm-up
+        times = [_cpu(x)[0] for x in (ours, every_probe, tracked)]
+        print(f"{s.name:24} colregs candidate: oracle {times[0]:.3f} s, every probe {times[1]:.3f} s, "
+              f"with the tracker {times[2]:.3f} s")
+        data = benchmark_scenario(s.data, config, "G", "keep-course", s.name, config.seeds[0])
+        (ours,) = oracle_systems(data, (alteration,))
+        behaviours = {c.name for c in ours.components if c.name.endswith(BEHAVIOUR_SUFFIX)}
+        bare = dataclasses.replace(
+            ours, components=tuple(c for c in ours.components if c.name not in behaviours),
+            connections=tuple(c for c in ours.connections
+                              if c.source not in behaviours and c.target not in behaviours))
+        (t_with, r_with), (t_bare, r_bare) = _cpu(ours), _cpu(bare)
+        same = np.array_equal(r_with.values[:r_with.rows], r_bare.values[:r_bare.rows])
+        print(f"{s.name:24} keep-course candidate: {t_with:.3f} s, without its behaviour components "
+              f"{t_bare:.3f} s (trajectories bit-identical: {same})")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sample", type=int, default=20)
     parser.add_argument("--behaviours", default="keep-course,colregs")
+    parser.add_argument("--optimisations", action="store_true")
     args = parser.parse_args()
     behaviours = tuple(args.behaviours.split(","))
     config = BenchmarkConfig()
+    if args.optimisations:
+        _optimisations(config)
+        return
     everything = all_situations()
     warm = reduced_set()[0]
     oracle_record(warm.name, "keep-course", benchmark_scenario(warm.data, config, "G", "keep-course", warm.name,
