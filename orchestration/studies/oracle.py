@@ -20,9 +20,9 @@ alterations go**. The oracle tries constant alterations only. A sequence (say 60
 first target has passed, then back towards the second) might do better, so "cannot keep clear"
 is an upper bound on the action space's fault, not a proof. The two-stage family "``a`` from the
 start, then ``b`` from the first closest approach of the most dangerous target" was not added:
-with I own strategies it is ``I·(I − 1)`` further runs (156 for set E, 13× the constant family's
-13), beyond the 3× budget; branching the runs at the switching time (FMU state get/set) would
-still simulate ``I − 1`` continuations per ``a``.
+with I own strategies it is ``I·(I − 1)`` further runs (156 for set E: 169 in all, 13 times the
+constant family's 13), far beyond a budget of 3 times; branching the runs at the switching time
+(FMU state get/set) would still simulate ``I − 1`` continuations per ``a``.
 
 Other limits: the oracle's own ship may act from ``start_time_s`` (default 0), while the game
 controller sees its first tracks at its second decision (t = t_s, docs/architecture.md §4,
@@ -191,6 +191,10 @@ def oracle_distance(scenario_data: dict, strategies: StrategySet, *, start_time_
     alteration of ``strategies`` is run on the ``inprocess`` engine, one co-simulation each.
     ``SimulationError`` when a candidate does not reach its stop time (its distances would
     cover part of the run only).
+
+    Constant alterations only: a result that does not keep clear says no *constant* alteration
+    from ``start_time_s`` can, not that no sequence of the strategy set could, so counting such
+    violations as the action space's fault is an upper bound on that fault.
     """
     from ..runs.engine import run_system
     alterations = tuple(float(a) for a in strategies.own_alterations)
