@@ -105,9 +105,8 @@ def main() -> None:
         return
     everything = all_situations()
     warm = reduced_set()[0]
-    oracle_record(warm.name, "keep-course", benchmark_scenario(warm.data, config, "G", "keep-course", warm.name,
-                                                     config.seeds[0]),
-                  config.strategy_set, config.safe_distance_nm)
+    warm_data = benchmark_scenario(warm.data, config, "G", "keep-course", warm.name, config.seeds[0])
+    oracle_record(warm.name, "keep-course", warm_data, config.strategy_set, config.safe_distance_nm)
     _time(reduced_set(), behaviours, config, "reduced")
     stride = max(1, len(everything) // args.sample)
     sample = everything[::stride][:args.sample]
