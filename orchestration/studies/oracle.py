@@ -239,9 +239,14 @@ def oracle_strategies(strategies_degrees) -> StrategySet:
         raise InvalidInputError(f"oracle strategy set: {exc}") from None
 
 
-def oracle_run_id(situation_name: str, behaviour: str) -> str:
-    """``<situation>__oracle__<behaviour>``: beside the benchmark's ``<situation>__<algorithm>__<behaviour>``."""
-    return f"{situation_name}__oracle__{behaviour}"
+def oracle_run_id(situation_name: str, behaviour: str, seed: int | None = None) -> str:
+    """``<situation>__oracle__<behaviour>``, with ``__s<seed>`` when a base seed is given: beside
+    the benchmark's ``<situation>__<algorithm>__<behaviour>__s<seed>``.
+
+    >>> oracle_run_id("head_on_x180_k10_t15", "random", 3)
+    'head_on_x180_k10_t15__oracle__random__s3'
+    """
+    return f"{situation_name}__oracle__{behaviour}" + ("" if seed is None else f"__s{int(seed)}")
 
 
 def _degrees_key(alteration: float) -> str:
@@ -249,29 +254,38 @@ def _degrees_key(alteration: float) -> str:
 
 
 def oracle_record(situation_name: str, behaviour: str, scenario_data: dict, strategies_degrees,
-                  safe_distance_nm: float, *, start_time_s: float = 0.0, capacity: int = 20) -> dict:
+                  safe_distance_nm: float, *, seed: int | None = None, start_time_s: float = 0.0,
+                  capacity: int = 20) -> dict:
     """Dask task body: the oracle of one (situation, behaviour) as a JSON-able run record.
 
     ``scenario_data``: the benchmark run's scenario dict (either algorithm's: ``[control]`` is
     dropped, its D_s, T_s, weights, horizon and target set still reach the behaviours);
     ``strategies_degrees``: a Table 2 name or ``(own_max, own_step, target_max, target_step)`` in
     degrees (:func:`oracle_strategies`); ``safe_distance_nm``: the D_s that ``keeps_clear`` is
-    judged against. Keys: ``format``, ``run_id`` (:func:`oracle_run_id`), ``situation``,
-    ``behaviour``, ``complete``, ``start_time_s``, ``safe_distance_nm``, ``targets`` (names),
+    judged against; ``seed``: the benchmark's base seed of the run, if it is to be named in the
+    run id. Keys: ``format``, ``run_id`` (:func:`oracle_run_id`), ``situation``, ``behaviour``,
+    ``seed`` (as given), ``scenario_seed`` (the scenario's), ``complete``, ``start_time_s``,
+    ``safe_distance_nm``, ``targets`` (names),
     ``best_alteration_deg``, ``best_min_distance_nm``, ``best_min_distance_by_target_nm`` (target
     order), ``min_distance_by_alteration_nm`` (``{"0": nm, "5": nm, …}``: keys are the
     alterations in degrees as text, JSON object keys), ``keeps_clear``, ``candidates``,
     ``wall_time_s``. Store it with :func:`navgame.orchestration.studies.store.write_run_file`;
     a fingerprint is the caller's (``ORACLE_MODULES`` for the code part).
+
+    Only ``random`` targets make the oracle depend on the seed: it has no tracker (whose noise is
+    the seed's other use), and keep-course, COLREG and adversarial targets are deterministic
+    given the motions, so one record per (situation, behaviour) serves every seed of those.
     """
     start = time.perf_counter()
     result = oracle_distance(scenario_data, oracle_strategies(strategies_degrees),
                              start_time_s=start_time_s, capacity=capacity)
     return {
         "format": ORACLE_FORMAT,
-        "run_id": oracle_run_id(situation_name, behaviour),
+        "run_id": oracle_run_id(situation_name, behaviour, seed),
         "situation": situation_name,
         "behaviour": behaviour,
+        "seed": None if seed is None else int(seed),
+        "scenario_seed": int(scenario_data.get("simulation", {}).get("seed", 1)),
         "complete": True,
         "start_time_s": float(start_time_s),
         "safe_distance_nm": float(safe_distance_nm),

@@ -52,7 +52,8 @@ HEAD_ON = _situation(12.0, 12.0, 180.0, 900.0)          # 6 nm dead ahead, closi
 
 
 def test_head_on_keep_course_alteration_zero_collides_the_oracle_keeps_clear():
-    record = oracle_record("head_on", "keep-course", _run(HEAD_ON, "keep-course"), "E", 1.0)
+    run = _run(HEAD_ON, "keep-course")
+    record = oracle_record("head_on", "keep-course", run, "E", 1.0)
     json.loads(json.dumps(record))                                  # JSON-able as it is
     by_alteration = record["min_distance_by_alteration_nm"]
     assert list(by_alteration) == [f"{a}" for a in range(0, 61, 5)]
@@ -62,6 +63,7 @@ def test_head_on_keep_course_alteration_zero_collides_the_oracle_keeps_clear():
     assert by_alteration[f"{record['best_alteration_deg']:g}"] == record["best_min_distance_nm"]
     assert record["best_min_distance_by_target_nm"] == [record["best_min_distance_nm"]]
     assert (record["situation"], record["behaviour"], record["candidates"]) == ("head_on", "keep-course", 13)
+    assert (record["seed"], record["scenario_seed"]) == (None, run["simulation"]["seed"])
     # larger alterations open the CPA monotonically in a head-on encounter
     values = list(by_alteration.values())
     assert values == sorted(values)

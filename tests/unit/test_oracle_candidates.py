@@ -94,3 +94,4 @@ def test_capacity_default_is_the_fmus_and_run_ids_sit_beside_the_benchmarks():
     for function in (oracle_systems, oracle_distance, oracle_record):
         assert inspect.signature(function).parameters["capacity"].default == DEFAULT_MAX_TARGETS
     assert oracle_run_id("head_on_x180_k10_t15", "colregs") == "head_on_x180_k10_t15__oracle__colregs"
+    assert oracle_run_id("x", "random", 7) == "x__oracle__random__s7"
