@@ -44,19 +44,17 @@ from ..scenario.model import SEED_LIMIT, scenario_from_dict
 from ..scenario.wiring import OWN
 from . import store
 from .dask_sweep import DEFAULT_RETRIES, Task, progress_bar, run_recorded_tasks
+from .oracle import ORACLE_FORMAT, ORACLE_MODULES, oracle_record, oracle_run_id
 
-__all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "ORACLE_FORMAT", "ORACLE_MODULES", "RUN_FORMAT", "RUN_MODULES", "OracleRun", "execute_oracle", "oracle_specs",
+__all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_MODULES", "OracleRun", "execute_oracle", "oracle_specs",
            "benchmark_scenario", "BenchmarkConfig", "BenchmarkResult", "BenchmarkRun",
            "colregs_counts", "execute_run", "run_benchmark", "run_fingerprint", "run_metrics",
            "run_specs", "situation_seed"]
 
 RUN_FORMAT = "navgame-benchmark-run-3"
-ORACLE_FORMAT = "navgame-benchmark-oracle-1"
 #: What a benchmark run's result depends on besides models/ and fmus/ (import names).
 RUN_MODULES = store.RUN_MODULES + ("navgame.orchestration.studies.benchmark",
                                    "navgame.orchestration.studies.encounters")
-#: What an oracle record depends on.
-ORACLE_MODULES = RUN_MODULES + ("navgame.orchestration.studies.oracle",)
 #: A closest approach below this is a collision (the issue's definition).
 COLLISION_DISTANCE_NM = 0.1
 ALGORITHMS = ("G", "NG")
@@ -259,7 +257,7 @@ class OracleRun:
 
 def oracle_specs(situations, config: BenchmarkConfig) -> list[OracleRun]:
     """One oracle per (situation, behaviour of :attr:`BenchmarkConfig.oracle_behaviours`)."""
-    return [OracleRun(f"oracle__{situation.name}__{behaviour}", situation.name, behaviour,
+    return [OracleRun(oracle_run_id(situation.name, behaviour), situation.name, behaviour,
                       benchmark_scenario(situation.data, config, "G", behaviour, situation.name,
                                          config.seeds[0]))
             for situation in situations for behaviour in config.behaviours
@@ -269,7 +267,6 @@ def oracle_specs(situations, config: BenchmarkConfig) -> list[OracleRun]:
 def execute_oracle(spec: OracleRun, runs_dir: str, fingerprint: str, strategy_set: str,
                    safe_distance_nm: float) -> dict:
     """Task body: the oracle of one situation and behaviour, written as its own record."""
-    from .oracle import oracle_record
     record = {**oracle_record(spec.situation, spec.behaviour, spec.scenario, strategy_set,
                               safe_distance_nm),
               "format": ORACLE_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint}

@@ -41,7 +41,7 @@ def test_every_run_of_the_reduced_set_is_written_once(benchmark_dir):
                                               "overtaking", "overtaken", "multi-ship", "trafficgen"}
     # one oracle per situation under the course-keeping and the COLREG-following targets
     oracles = {p.stem for p in (out / "oracle").glob("*.json")}
-    assert oracles == {f"oracle__{s.name}__{b}" for s in situations for b in ("keep-course", "colregs")}
+    assert oracles == {f"{s.name}__oracle__{b}" for s in situations for b in ("keep-course", "colregs")}
 
 
 def test_the_oracle_splits_the_violations_between_controller_and_action_space(benchmark_dir):
