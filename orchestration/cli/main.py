@@ -10,13 +10,13 @@ import argparse
 import sys
 
 from ..errors import EXIT_INVALID_INPUT, InvalidInputError, NavgameError
-from . import benchmark, build, experiment, interop, run, sensitivity, trafficgen_catalogue
+from . import benchmark, build, experiment, interop, run, sensitivity, show, trafficgen_catalogue
 
 __all__ = ["build_parser", "main", "run_cli"]
 
 #: The command modules, in the order ``navgame --help`` lists them. Each has
 #: ``register(subparsers)``, which adds its parser(s) with ``set_defaults(handler=...)``.
-COMMAND_MODULES = (build, run, experiment, sensitivity, benchmark, interop, trafficgen_catalogue)
+COMMAND_MODULES = (build, run, show, experiment, sensitivity, benchmark, interop, trafficgen_catalogue)
 
 
 def build_parser() -> argparse.ArgumentParser:
