@@ -39,7 +39,7 @@ from ..files import RESULT_FILES
 from .figures import ALGORITHM_COLOURS, draw_trajectories, new_figure, save_figure, style_chart
 
 __all__ = ["ANIMATION_SUFFIXES", "DECISIONS_FILE", "DEFAULT_FPS", "Decisions", "FALLBACK_COLOURS",
-           "FIGURE_FILE", "FIGURE_SUFFIXES", "MAX_GIF_FRAMES", "PROTECTED_FILES", "RunView",
+           "FALLBACK_MARKERS", "FIGURE_FILE", "FIGURE_SUFFIXES", "MAX_GIF_FRAMES", "PROTECTED_FILES", "RunView",
            "ShowResult", "check_output", "decisions_from_recording", "default_speed",
            "draw_show_figure", "frame_times", "load_run", "read_decisions", "show_animation",
            "show_run"]
@@ -55,8 +55,10 @@ ANIMATION_SUFFIXES = (".gif", ".mp4")
 DEFAULT_FPS = 10.0
 #: A GIF keeps every frame in memory until it is written (PillowWriter): at most this many.
 MAX_GIF_FRAMES = 1000
-#: Marker colours of the fallback levels (0 acceptable strategy, 1 fallback (a), 2 fallback (b)).
-FALLBACK_COLOURS = {0: "#4daf4a", 1: "#ff7f00", 2: "#e41a1c"}
+#: Marker colours and shapes of the fallback levels (0 acceptable strategy, 1 fallback (a),
+#: 2 fallback (b)); light green and dark red stand out on the NG (green) and G (red) own tracks.
+FALLBACK_COLOURS = {0: "#a6db7a", 1: "#ff7f00", 2: "#a50f15"}
+FALLBACK_MARKERS = {0: "o", 1: "D", 2: "^"}
 FALLBACK_NAMES = {0: "acceptable strategy", 1: "fallback (a)", 2: "fallback (b)"}
 #: Columns of decisions.csv that ``show`` needs; the others it uses when present.
 REQUIRED_DECISION_COLUMNS = ("time_s", "fallback_level", "alteration_deg")
@@ -512,8 +514,8 @@ def _draw_decision_marks(ax, view: RunView) -> None:
     levels = decisions.fallback_level[changes]
     for level in sorted(set(levels.tolist())):
         here = levels == level
-        ax.scatter(e[here], n[here], s=55, color=FALLBACK_COLOURS[level], edgecolor="black",
-                   linewidth=0.7, zorder=5,
+        ax.scatter(e[here], n[here], s=55, color=FALLBACK_COLOURS[level], marker=FALLBACK_MARKERS[level],
+                   edgecolor="black", linewidth=0.7, zorder=5,
                    label=f"course change, level {level}: {FALLBACK_NAMES[level]}")
     if len(changes) <= 12:
         for m, (i, x, y) in enumerate(zip(changes, e, n)):   # sides alternate: marks are close
@@ -545,9 +547,11 @@ def _draw_alteration_panel(ax, view: RunView) -> None:
     y = np.append(decisions.alteration_deg, decisions.alteration_deg[-1])
     x, y = np.insert(x, 0, s_to_minutes(view.recording.times[0])), np.insert(y, 0, 0.0)
     ax.step(x, y, where="post", color=view.colour, lw=1.4, label="ordered alteration")
-    colours = [FALLBACK_COLOURS[level] for level in decisions.fallback_level]
-    ax.scatter(s_to_minutes(decisions.time_s), decisions.alteration_deg, s=14, c=colours,
-               edgecolor="black", linewidth=0.4, zorder=4, label="decision (fallback colour)")
+    for level in sorted(set(decisions.fallback_level.tolist())):
+        here = decisions.fallback_level == level
+        ax.scatter(s_to_minutes(decisions.time_s[here]), decisions.alteration_deg[here], s=16,
+                   color=FALLBACK_COLOURS[level], marker=FALLBACK_MARKERS[level], edgecolor="black",
+                   linewidth=0.4, zorder=4, label=f"decision, level {level}")
     low, high = min(0.0, y.min(), turned.min()), max(0.0, y.max(), turned.max())
     pad = max(5.0, 0.1 * (high - low))
     ax.set_ylim(low - pad, high + pad)
