@@ -635,7 +635,8 @@ def draw_show_figure(view: RunView):
     control = " ".join(str(summary[key]) for key in ("algorithm", "strategy_set", "selection")
                        if summary.get(key))
     title = summary.get("title") or view.run_dir.name
-    fig.suptitle(f"{title}\n{control or 'no controller'}; {view.run_dir.name}", fontsize=10)
+    where = f"; {view.run_dir.name}" if title != view.run_dir.name else ""
+    fig.suptitle(f"{title}\n{control or 'no controller'}{where}", fontsize=10)
     fig.set_layout_engine("constrained")
     return fig
 

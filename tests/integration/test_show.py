@@ -4,6 +4,7 @@ A shortened Table 1 run (game controller, 14 targets, 15 min) and the demo (no c
 run once per module with ``navgame run --engine inprocess``; every test works on its own copy
 of a run directory, so that it can add a decisions.csv or break a file.
 """
+import json
 import os
 import shutil
 import subprocess
@@ -115,7 +116,7 @@ def test_figure_of_a_game_run_marks_the_controllers_decisions(table1):
     before = snapshot(table1)
     proc = navgame("show", table1)
     assert proc.returncode == 0, proc.stderr
-    decisions = __import__("json").loads((table1 / "summary.json").read_text())["decisions"]
+    decisions = json.loads((table1 / "summary.json").read_text())["decisions"]
     assert decisions > 1
     # no decisions.csv: the decisions are those the recorded controller.* channels show
     assert f"{decisions} decisions from timeseries.csv" in proc.stdout
