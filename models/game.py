@@ -35,25 +35,36 @@ fallback level        G (all target strategies assumed)        NG (course keepin
 2 (fallback b)        all own strategies                        all own strategies
 ====================  =======================================  =====================
 
-At level 2 the parameter ``fallback`` decides: ``"max-dcpa"`` (default) takes the strategy whose
-smallest DCPA over the constraining course-keeping pairs is largest (ties to the smaller
-alteration, :func:`max_dcpa_strategy`); ``"game"`` (the first plan's fallback (b), docs/architecture.md §10) takes the game
-solution over all strategies. Why the default departs from the first plan: eq. (6) weighs DCPA against
-TCPA and range, so when every strategy falls short of D_s the minimax risk can prefer holding a
-course onto a target whose CPA is further away in time. Measured on the encounter benchmark
-(``navgame benchmark``, 406 situations, BENCHMARK.md): with course-keeping targets and "game", G
-collided (< 0.1 nm) in 9.7 % of the situations that start clear of D_s, most of them without
-altering at all; with "max-dcpa" in none. The article reproduction (Table 1) keeps "game", the
-reading its committed results were made with.
+What is taken at each level (``chosen_by``, :data:`CHOICES`):
 
-The game (G: the LP; NG: eq. 8) is solved on the candidate rows × assumed columns. Selection
-rule ``min-deviation`` takes the candidate with the smallest alteration at level 0 and the game
-solution at levels 1–2; ``min-risk`` always takes the game solution (restricted to the candidates). The game
-solution as a pure strategy is the candidate of highest probability, ties to the smaller
-alteration. G's level-0 and level-1 candidates are all acceptable against course-keeping
-targets, and G reaches level 2 only when no strategy is, so G is never less safe than NG
-against targets that keep course; with ``min-deviation`` G alters at least as much as NG
-whenever NG finds an acceptable strategy (G's candidates are a subset of NG's acceptable set).
+* **level 0**: ``min-deviation`` (default) the candidate with the smallest alteration,
+  ``min-risk`` the game solution on the candidates;
+* **level 1** (G only; parameter ``hedge``): ``"robust"`` (default) the candidate whose
+  smallest DCPA over *every* target strategy is largest (:func:`robust_strategy`): of the
+  strategies safe against course keeping, the one the worst manoeuvre of any target hurts least;
+  ``"game"`` the game solution on the candidates (the article read literally);
+  ``"course-keeping"`` the smallest such alteration (NG's choice);
+* **level 2** (parameter ``fallback``): ``"latest-conflict"`` (default) the strategy whose first
+  predicted violation of D_s by a course-keeping target is latest, and among those within one
+  decision period of it the largest smallest DCPA (:func:`latest_conflict_strategy`);
+  ``"max-dcpa"`` the largest smallest DCPA over the constraining pairs
+  (:func:`max_dcpa_strategy`); ``"game"`` the game solution over all strategies (the article
+  read literally).
+
+Why navgame's defaults depart from the article read literally, measured on Table 1 over 20 seeds
+(``navgame seeds``, docs/safe_game_control.md): the game solution at level 1 jumps between
+0 and 60 deg as the game's mixed strategy shifts, and the own ship, never on either course long,
+ends at level 2 with no room (G violated D_s in 30 of 100 set-and-seed pairs where NG did not);
+max-dcpa weighs a conflict 28 min ahead like one 10 min ahead and turns onto the imminent one
+(NG and G violated D_s on most seeds of set E). With robust and latest-conflict no run of 300
+(sets A–E x NG, G min-deviation, G min-risk x 20 seeds) passed a target closer than D_s. The
+game fallback also held courses onto course-keeping targets in the encounter benchmark
+(BENCHMARK.md). G's level-0 and level-1 candidates are all acceptable against course-keeping
+targets and G reaches level 2 only when no strategy is, so in the predicted picture of one
+decision G is never less safe than NG against targets that keep course; in the closed loop that
+is a measured property (docs/safe_game_control.md), not a theorem. With ``min-deviation`` G
+alters at least as much as NG whenever NG finds an acceptable strategy (G's candidates are a
+subset of NG's acceptable set).
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Decision latency of game control G on the article's Table 1 with strategy set E, vs nashpy.
 
-Run: ``python tests/benchmarks/bench_decision.py [--decisions N] [--repeats R]``
+Run: ``python tests/benchmarks/bench_decision.py [--decisions N] [--repeats R] [--baseline REV]``
 (not collected by pytest: pytest's testpaths exclude tests/benchmarks).
 
 The games are the decisions of an open-loop run of Table 1 (Lisowski 2023): own ship 12 kn on
@@ -122,11 +122,65 @@ def report(r: dict) -> None:
           f"{ms['nashpy_full'] / ms['decide']:6.2f} x")
 
 
+def latency(decisions: int, repeats: int) -> float:
+    """Milliseconds per whole G decision (``decide``), summed best times over the decisions."""
+    params = ControllerParameters(algorithm="G", strategies=strategy_set("E"))
+    total = 0.0
+    for n in range(decisions):
+        sit = table1_situation(60.0 * n)
+        total += best_time(lambda: decide(sit, params), repeats)[0]
+    return 1e3 * total / decisions
+
+
+def baseline_latency(revision: str, decisions: int, repeats: int) -> float:
+    """:func:`latency` of git ``revision``'s models, in a subprocess on a temporary worktree."""
+    import os
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+    here = Path(__file__).resolve().parent
+    root = Path(subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=here, check=True,
+                               capture_output=True, text=True).stdout.strip())
+    with tempfile.TemporaryDirectory(prefix="navgame_decision_baseline_") as tmp:
+        tree, package = Path(tmp) / "tree", Path(tmp) / "path" / "navgame"
+        subprocess.run(["git", "worktree", "add", "--detach", "-q", str(tree), revision], cwd=root, check=True)
+        try:
+            package.mkdir(parents=True)
+            (package / "models").symlink_to(tree / "models", target_is_directory=True)
+            code = (f"import sys; sys.path.insert(0, {str(here)!r}); import bench_decision;"
+                    f"print(bench_decision.latency({decisions}, {repeats}))")
+            out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                                 env={**os.environ, "PYTHONPATH": str(package.parent)}, cwd=tmp)
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=root)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def compare(revision: str, decisions: int, repeats: int, rounds: int = 3) -> None:
+    """Decision latency of this code against ``revision``'s, alternating ``rounds`` times."""
+    now, before = [], []
+    for _ in range(rounds):
+        now.append(latency(decisions, repeats))
+        before.append(baseline_latency(revision, decisions, repeats))
+    ratios = [a / b for a, b in zip(now, before)]
+    print(f"decision latency, Table 1 set E, G, {decisions} decisions: this code "
+          f"{min(now):.3f} ms (runs {', '.join(f'{x:.3f}' for x in now)}), {revision} "
+          f"{min(before):.3f} ms (runs {', '.join(f'{x:.3f}' for x in before)}); "
+          f"ratio of the minima {min(now) / min(before):.3f}, per round "
+          f"{', '.join(f'{r:.3f}' for r in ratios)}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--decisions", type=int, default=30)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--baseline", default=None, metavar="REV",
+                        help="compare the decision latency with git revision REV's (alternating runs)")
     args = parser.parse_args()
+    if args.baseline:
+        compare(args.baseline, args.decisions, args.repeats)
+        return
     report(run(args.decisions, args.repeats))
 
 
