@@ -71,9 +71,10 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),
     ("selection", 0, "0 = min-deviation (smallest acceptable alteration), 1 = min-risk"),
-    ("fallback", 2, "fallback (b), no strategy acceptable even against course keeping: "
+    ("fallback", 3, "fallback (b), no strategy acceptable even against course keeping: "
                     "0 = game solution, 1 = max-dcpa (largest smallest DCPA), "
-                    "2 = latest-conflict (latest first violation of D_s, default)"),
+                    "2 = latest-conflict (latest first violation of D_s), 3 = imminent-first "
+                    "(max-dcpa unless other strategies clear its first conflict, default)"),
     ("hedge", 1, "G at fallback level 1 (safe against course keeping only): 0 = game solution, "
                  "1 = robust (largest smallest DCPA over every target strategy, default), "
                  "2 = course-keeping (smallest such alteration, NG's choice)"),

@@ -87,13 +87,14 @@ SELECTIONS = ("min-deviation", "min-risk")
 #: choice.
 HEDGES = ("game", "robust", "course-keeping")
 #: What fallback (b), level 2 (no strategy acceptable even against course-keeping targets),
-#: orders: "latest-conflict" (default) the strategy whose first predicted violation of D_s is
-#: latest (:func:`latest_conflict_strategy`); "max-dcpa" the strategy whose smallest predicted
-#: DCPA is largest; "game" the game solution over all strategies (eq. 7/8 read literally).
-FALLBACKS = ("game", "max-dcpa", "latest-conflict")
+#: orders: "imminent-first" (default) clear the conflicts in the order they come, as far as
+#: some strategies can, and of those the largest smallest DCPA (:func:`imminent_first_strategy`); "max-dcpa" the strategy whose smallest predicted DCPA is
+#: largest; "latest-conflict" the strategy whose first predicted violation of D_s is latest;
+#: "game" the game solution over all strategies (eq. 7/8 read literally).
+FALLBACKS = ("game", "max-dcpa", "latest-conflict", "imminent-first")
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
-           "latest-conflict")
+           "latest-conflict", "imminent-first")
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
@@ -348,6 +349,45 @@ def latest_conflict_strategy(matrix: RiskMatrix, safe_distance: float, decision_
     return _first_largest(worst, rows, 1.0)
 
 
+def imminent_first_strategy(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
+                            margin: float = 0.0) -> tuple[int, str]:
+    """Fallback (b): clear the conflicts in the order they come, as far as that is possible.
+
+    Start from every own strategy. Take the max-dcpa one of them (the largest smallest DCPA over
+    the constraining course-keeping pairs, :func:`max_dcpa_strategy`); if it violates D_s
+    against some target, find the target of its earliest violation and keep only the strategies
+    that keep D_s against that target; repeat on those. Stop when the max-dcpa strategy of the
+    remaining ones violates D_s against a target none of them can clear (or against none): that
+    strategy is the order. At most one round per target. A conflict that no alteration can clear
+    is met with the largest DCPA (as max-dcpa), and a conflict that comes later than one that can
+    be cleared now is left to later decisions instead of being weighed like the imminent one.
+    Returns the row and ``"imminent-first"`` (``"max-dcpa"`` when the first round already
+    stopped, so the order is max-dcpa's).
+
+    Measured (docs/safe_game_control.md): max-dcpa alone weighs a conflict 28 min ahead like one
+    10 min ahead and turned G and NG onto an imminent target in most Table 1 seeds;
+    latest-conflict alone also delays conflicts it cannot solve, holding courses onto crossing
+    and overtaking targets in the encounter benchmark.
+    """
+    dcpa = matrix.assumed(matrix.dcpa, True)
+    tcpa = matrix.assumed(matrix.tcpa, True)
+    required = np.where(tcpa > 0.0, safe_distance + margin, safe_distance)
+    conflict = (tcpa >= 0.0) & (tcpa <= decision_horizon) & (dcpa < required)
+    worst = _worst_dcpa(dcpa, tcpa, decision_horizon)
+    rows = np.arange(dcpa.shape[0])
+    rounds = 0
+    while True:
+        chosen = _first_largest(worst, rows, 1.0)
+        if not conflict[chosen].any():
+            break
+        target = int(np.argmin(np.where(conflict[chosen], tcpa[chosen], np.inf)))
+        clears = rows[~conflict[rows, target]]
+        if clears.size == 0:
+            break
+        rows, rounds = clears, rounds + 1
+    return chosen, "imminent-first" if rounds else "max-dcpa"
+
+
 def candidate_rows(algorithm: str, acceptable_all: np.ndarray,
                    acceptable_keeping: np.ndarray) -> tuple[np.ndarray, int]:
     """Candidate own strategies and fallback level (0, 1 = fallback a, 2 = fallback b)."""
@@ -373,8 +413,8 @@ class ControllerParameters:
         What G orders at fallback level 1: ``"robust"`` (default), ``"game"`` or
         ``"course-keeping"`` (:data:`HEDGES`, module docstring).
     fallback
-        What fallback (b) orders: ``"latest-conflict"`` (default), ``"max-dcpa"`` or ``"game"``
-        (:data:`FALLBACKS`, module docstring).
+        What fallback (b) orders: ``"imminent-first"`` (default), ``"max-dcpa"``,
+        ``"latest-conflict"`` or ``"game"`` (:data:`FALLBACKS`, module docstring).
     strategies
         Strategy set (Table 2 set E by default).
     safe_distance, safe_time
@@ -399,7 +439,7 @@ class ControllerParameters:
 
     algorithm: str = "G"
     selection: str = "min-deviation"
-    fallback: str = "latest-conflict"
+    fallback: str = "imminent-first"
     hedge: str = "robust"
     strategies: StrategySet = field(default_factory=lambda: strategy_set("E"))
     safe_distance: float = nm_to_m(1.0)
@@ -566,6 +606,9 @@ def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: in
         if params.hedge == "course-keeping":
             return int(rows[0]), "course-keeping"
         return pure_strategy(own, candidates), "game"
+    if params.fallback == "imminent-first":
+        return imminent_first_strategy(matrix, params.safe_distance, params.decision_horizon,
+                                       params.safe_distance_margin)
     if params.fallback == "latest-conflict":
         return latest_conflict_strategy(matrix, params.safe_distance, params.decision_horizon,
                                         params.decision_period, params.safe_distance_margin), \
