@@ -44,23 +44,23 @@ What is taken at each level (``chosen_by``, :data:`CHOICES`):
   strategies safe against course keeping, the one the worst manoeuvre of any target hurts least;
   ``"game"`` the game solution on the candidates (the article read literally);
   ``"course-keeping"`` the smallest such alteration (NG's choice);
-* **level 2** (parameter ``fallback``): ``"latest-conflict"`` (default) the strategy whose first
-  predicted violation of D_s by a course-keeping target is latest, and among those within one
-  decision period of it the largest smallest DCPA (:func:`latest_conflict_strategy`);
-  ``"max-dcpa"`` the largest smallest DCPA over the constraining pairs
-  (:func:`max_dcpa_strategy`); ``"game"`` the game solution over all strategies (the article
-  read literally).
+* **level 2** (parameter ``fallback``): ``"imminent-first"`` (default) clear the conflicts with
+  course-keeping targets in the order they come, as far as some strategies can, and of those
+  the largest smallest DCPA (:func:`imminent_first_strategy`); ``"max-dcpa"`` the largest
+  smallest DCPA over the constraining pairs (:func:`max_dcpa_strategy`); ``"latest-conflict"``
+  the strategy whose first predicted violation of D_s is latest
+  (:func:`latest_conflict_strategy`); ``"game"`` the game solution over all strategies (the
+  article read literally).
 
-Why navgame's defaults depart from the article read literally, measured on Table 1 over 20 seeds
-(``navgame seeds``, docs/safe_game_control.md): the game solution at level 1 jumps between
-0 and 60 deg as the game's mixed strategy shifts, and the own ship, never on either course long,
-ends at level 2 with no room (G violated D_s in 30 of 100 set-and-seed pairs where NG did not);
-max-dcpa weighs a conflict 28 min ahead like one 10 min ahead and turns onto the imminent one
-(NG and G violated D_s on most seeds of set E). With robust and latest-conflict no run of 300
-(sets A–E x NG, G min-deviation, G min-risk x 20 seeds) passed a target closer than D_s. The
-game fallback also held courses onto course-keeping targets in the encounter benchmark
-(BENCHMARK.md). G's level-0 and level-1 candidates are all acceptable against course-keeping
-targets and G reaches level 2 only when no strategy is, so in the predicted picture of one
+Why navgame's defaults depart from the article read literally (docs/safe_game_control.md, with
+the commands and the numbers): on Table 1 over 20 seeds the game solution at level 1 jumps
+between 0 and 60 deg as the game's mixed strategy shifts, and the own ship, never on either
+course long, ends at level 2 with no room; max-dcpa at level 2 weighs a conflict 28 min ahead
+like one 10 min ahead and turns onto the imminent one; latest-conflict at level 2 fixes that but
+holds courses onto crossing and overtaking targets it cannot clear (encounter benchmark). The
+game fallback also held courses onto course-keeping targets there (BENCHMARK.md). G's level-0
+and level-1 candidates are all acceptable against course-keeping targets and G reaches level 2
+only when no strategy is, so in the predicted picture of one
 decision G is never less safe than NG against targets that keep course; in the closed loop that
 is a measured property (docs/safe_game_control.md), not a theorem. With ``min-deviation`` G
 alters at least as much as NG whenever NG finds an acceptable strategy (G's candidates are a
