@@ -73,8 +73,9 @@ INTEGER_PARAMETERS = (
     ("selection", 0, "0 = min-deviation (smallest acceptable alteration), 1 = min-risk"),
     ("fallback", 3, "fallback (b), no strategy acceptable even against course keeping: "
                     "0 = game solution, 1 = max-dcpa (largest smallest DCPA), "
-                    "2 = latest-conflict (latest first violation of D_s), 3 = imminent-first "
-                    "(max-dcpa unless other strategies clear its first conflict, default)"),
+                    "2 = latest-conflict (latest first violation of D_s), 3 = time-ordered "
+                    "(latest-conflict where it clears max-dcpa's first conflict, else max-dcpa; "
+                    "default)"),
     ("hedge", 1, "G at fallback level 1 (safe against course keeping only): 0 = game solution, "
                  "1 = robust (largest smallest DCPA over every target strategy, default), "
                  "2 = course-keeping (smallest such alteration, NG's choice)"),

@@ -44,9 +44,10 @@ What is taken at each level (``chosen_by``, :data:`CHOICES`):
   strategies safe against course keeping, the one the worst manoeuvre of any target hurts least;
   ``"game"`` the game solution on the candidates (the article read literally);
   ``"course-keeping"`` the smallest such alteration (NG's choice);
-* **level 2** (parameter ``fallback``): ``"imminent-first"`` (default) clear the conflicts with
-  course-keeping targets in the order they come, as far as some strategies can, and of those
-  the largest smallest DCPA (:func:`imminent_first_strategy`); ``"max-dcpa"`` the largest
+* **level 2** (parameter ``fallback``): ``"time-ordered"`` (default) the latest-conflict
+  strategy when its first violation is with another target than the max-dcpa strategy's first
+  (it clears that conflict now and leaves a later one to later decisions), else the max-dcpa
+  strategy (:func:`time_ordered_strategy`); ``"max-dcpa"`` the largest
   smallest DCPA over the constraining pairs (:func:`max_dcpa_strategy`); ``"latest-conflict"``
   the strategy whose first predicted violation of D_s is latest
   (:func:`latest_conflict_strategy`); ``"game"`` the game solution over all strategies (the
@@ -57,7 +58,8 @@ the commands and the numbers): on Table 1 over 20 seeds the game solution at lev
 between 0 and 60 deg as the game's mixed strategy shifts, and the own ship, never on either
 course long, ends at level 2 with no room; max-dcpa at level 2 weighs a conflict 28 min ahead
 like one 10 min ahead and turns onto the imminent one; latest-conflict at level 2 fixes that but
-holds courses onto crossing and overtaking targets it cannot clear (encounter benchmark). The
+holds courses onto crossing and overtaking targets it cannot clear (encounter benchmark);
+time-ordered takes latest-conflict's order only where it clears a conflict now. The
 game fallback also held courses onto course-keeping targets there (BENCHMARK.md). G's level-0
 and level-1 candidates are all acceptable against course-keeping targets and G reaches level 2
 only when no strategy is, so in the predicted picture of one
@@ -87,14 +89,14 @@ SELECTIONS = ("min-deviation", "min-risk")
 #: choice.
 HEDGES = ("game", "robust", "course-keeping")
 #: What fallback (b), level 2 (no strategy acceptable even against course-keeping targets),
-#: orders: "imminent-first" (default) clear the conflicts in the order they come, as far as
-#: some strategies can, and of those the largest smallest DCPA (:func:`imminent_first_strategy`); "max-dcpa" the strategy whose smallest predicted DCPA is
+#: orders: "time-ordered" (default) the latest-conflict strategy when it clears the conflict the
+#: max-dcpa strategy runs into first, else the max-dcpa strategy (:func:`time_ordered_strategy`); "max-dcpa" the strategy whose smallest predicted DCPA is
 #: largest; "latest-conflict" the strategy whose first predicted violation of D_s is latest;
 #: "game" the game solution over all strategies (eq. 7/8 read literally).
-FALLBACKS = ("game", "max-dcpa", "latest-conflict", "imminent-first")
+FALLBACKS = ("game", "max-dcpa", "latest-conflict", "time-ordered")
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
-           "latest-conflict", "imminent-first")
+           "latest-conflict")
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
@@ -349,43 +351,33 @@ def latest_conflict_strategy(matrix: RiskMatrix, safe_distance: float, decision_
     return _first_largest(worst, rows, 1.0)
 
 
-def imminent_first_strategy(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
-                            margin: float = 0.0) -> tuple[int, str]:
-    """Fallback (b): clear the conflicts in the order they come, as far as that is possible.
-
-    Start from every own strategy. Take the max-dcpa one of them (the largest smallest DCPA over
-    the constraining course-keeping pairs, :func:`max_dcpa_strategy`); if it violates D_s
-    against some target, find the target of its earliest violation and keep only the strategies
-    that keep D_s against that target; repeat on those. Stop when the max-dcpa strategy of the
-    remaining ones violates D_s against a target none of them can clear (or against none): that
-    strategy is the order. At most one round per target. A conflict that no alteration can clear
-    is met with the largest DCPA (as max-dcpa), and a conflict that comes later than one that can
-    be cleared now is left to later decisions instead of being weighed like the imminent one.
-    Returns the row and ``"imminent-first"`` (``"max-dcpa"`` when the first round already
-    stopped, so the order is max-dcpa's).
-
-    Measured (docs/safe_game_control.md): max-dcpa alone weighs a conflict 28 min ahead like one
-    10 min ahead and turned G and NG onto an imminent target in most Table 1 seeds;
-    latest-conflict alone also delays conflicts it cannot solve, holding courses onto crossing
-    and overtaking targets in the encounter benchmark.
-    """
-    dcpa = matrix.assumed(matrix.dcpa, True)
-    tcpa = matrix.assumed(matrix.tcpa, True)
+def _first_conflict_target(matrix: RiskMatrix, row: int, safe_distance: float, margin: float) -> int | None:
+    """The target of ``row``'s earliest predicted violation of D_s (course keeping), or None."""
+    dcpa = matrix.dcpa[row, :, matrix.course_keeping_index]
+    tcpa = matrix.tcpa[row, :, matrix.course_keeping_index]
     required = np.where(tcpa > 0.0, safe_distance + margin, safe_distance)
-    conflict = (tcpa >= 0.0) & (tcpa <= decision_horizon) & (dcpa < required)
-    worst = _worst_dcpa(dcpa, tcpa, decision_horizon)
-    rows = np.arange(dcpa.shape[0])
-    rounds = 0
-    while True:
-        chosen = _first_largest(worst, rows, 1.0)
-        if not conflict[chosen].any():
-            break
-        target = int(np.argmin(np.where(conflict[chosen], tcpa[chosen], np.inf)))
-        clears = rows[~conflict[rows, target]]
-        if clears.size == 0:
-            break
-        rows, rounds = clears, rounds + 1
-    return chosen, "imminent-first" if rounds else "max-dcpa"
+    conflict = (tcpa >= 0.0) & (dcpa < required)
+    return int(np.argmin(np.where(conflict, tcpa, np.inf))) if conflict.any() else None
+
+
+def time_ordered_strategy(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
+                          decision_period: float, margin: float = 0.0) -> tuple[int, str]:
+    """Fallback (b): the latest-conflict strategy when it clears the max-dcpa strategy's first
+    conflict, else the max-dcpa strategy.
+
+    :func:`latest_conflict_strategy` orders the conflicts in time; that is right when its
+    strategy's first violation is with another target than the one the max-dcpa strategy runs
+    into first (that one is cleared now, a later one is left to later decisions), and wrong when
+    it is the same target: then it only delays a conflict it cannot solve, holding the course
+    onto it. So take the latest-conflict strategy in the first case and the max-dcpa strategy
+    (:func:`max_dcpa_strategy`) in the second. Returns the row and what chose it.
+    """
+    latest = latest_conflict_strategy(matrix, safe_distance, decision_horizon, decision_period, margin)
+    largest = max_dcpa_strategy(matrix, decision_horizon)
+    if _first_conflict_target(matrix, latest, safe_distance, margin) == \
+            _first_conflict_target(matrix, largest, safe_distance, margin):
+        return largest, "max-dcpa"
+    return latest, "latest-conflict"
 
 
 def candidate_rows(algorithm: str, acceptable_all: np.ndarray,
@@ -413,7 +405,7 @@ class ControllerParameters:
         What G orders at fallback level 1: ``"robust"`` (default), ``"game"`` or
         ``"course-keeping"`` (:data:`HEDGES`, module docstring).
     fallback
-        What fallback (b) orders: ``"imminent-first"`` (default), ``"max-dcpa"``,
+        What fallback (b) orders: ``"time-ordered"`` (default), ``"max-dcpa"``,
         ``"latest-conflict"`` or ``"game"`` (:data:`FALLBACKS`, module docstring).
     strategies
         Strategy set (Table 2 set E by default).
@@ -439,7 +431,7 @@ class ControllerParameters:
 
     algorithm: str = "G"
     selection: str = "min-deviation"
-    fallback: str = "imminent-first"
+    fallback: str = "time-ordered"
     hedge: str = "robust"
     strategies: StrategySet = field(default_factory=lambda: strategy_set("E"))
     safe_distance: float = nm_to_m(1.0)
@@ -606,9 +598,9 @@ def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: in
         if params.hedge == "course-keeping":
             return int(rows[0]), "course-keeping"
         return pure_strategy(own, candidates), "game"
-    if params.fallback == "imminent-first":
-        return imminent_first_strategy(matrix, params.safe_distance, params.decision_horizon,
-                                       params.safe_distance_margin)
+    if params.fallback == "time-ordered":
+        return time_ordered_strategy(matrix, params.safe_distance, params.decision_horizon,
+                                     params.decision_period, params.safe_distance_margin)
     if params.fallback == "latest-conflict":
         return latest_conflict_strategy(matrix, params.safe_distance, params.decision_horizon,
                                         params.decision_period, params.safe_distance_margin), \

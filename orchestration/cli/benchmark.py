@@ -31,9 +31,9 @@ def register(subparsers) -> None:
                    help=f"comma-separated subset of {','.join(BEHAVIOURS)}")
     p.add_argument("--algorithms", type=comma_list, default=("G", "NG"), help="G,NG (default both)")
     add_sweep_options(p)
-    p.add_argument("--fallback", choices=FALLBACKS, default="imminent-first",
+    p.add_argument("--fallback", choices=FALLBACKS, default="time-ordered",
                    help="the own ship's fallback (b) when no strategy is acceptable even against "
-                        "course-keeping targets: imminent-first (default), latest-conflict, max-dcpa or the game "
+                        "course-keeping targets: time-ordered (default), latest-conflict, max-dcpa or the game "
                         "solution (docs/architecture.md §4)")
     p.add_argument("--hedge", choices=HEDGES, default="robust",
                    help="what G orders when its strategies are safe against course-keeping targets "

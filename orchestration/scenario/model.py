@@ -154,7 +154,7 @@ class Control(_Strict):
     selection: Literal[SELECTIONS] = "min-deviation"
     #: fallback (b), nothing safe against course keeping: "latest-conflict" (default), "max-dcpa"
     #: or "game" (the article read literally); docs/architecture.md §4, navgame.models.game
-    fallback: Literal[FALLBACKS] = "imminent-first"
+    fallback: Literal[FALLBACKS] = "time-ordered"
     #: G at level 1, safe against course keeping only: "robust" (default), "game" (the article
     #: read literally) or "course-keeping" (NG's choice)
     hedge: Literal[HEDGES] = "robust"

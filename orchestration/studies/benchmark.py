@@ -73,7 +73,7 @@ class BenchmarkConfig:
     safe_time_min: float = 6.0
     decision_period_s: float = 60.0
     decision_horizon_min: float = 20.0
-    fallback: str = "imminent-first"
+    fallback: str = "time-ordered"
     hedge: str = "robust"
     #: base seeds: every situation runs once per seed (ARPA noise and random targets differ)
     seeds: tuple[int, ...] = (1,)

@@ -518,31 +518,29 @@ def test_flat_parameters_round_trip_with_codes_from_the_choice_tuples():
             assert getattr(params, name) == choice
     with pytest.raises(ValueError, match="hedge = 3"):
         ControllerParameters.from_flat({**values, **{n: 0 for n in FLAT_CODES}, "hedge": 3})
-    assert ControllerParameters().fallback == "imminent-first" and ControllerParameters().hedge == "robust"
+    assert ControllerParameters().fallback == "time-ordered" and ControllerParameters().hedge == "robust"
 
 
-def test_imminent_first_keeps_max_dcpa_when_no_strategy_clears_the_first_conflict():
+def test_time_ordered_keeps_max_dcpa_when_latest_conflict_only_delays_the_same_conflict():
     # One crossing target that no starboard alteration clears (tg_crossing_give_way_0134): the
     # conflict cannot be solved, only delayed. latest-conflict delays it by holding the course
-    # onto the target (DCPA 0.08 nm, 16 min later); imminent-first keeps max-dcpa's 60 deg turn.
+    # onto the target (DCPA 0.08 nm, 16 min later); time-ordered keeps max-dcpa's 60 deg turn.
     kw = dict(algorithm="NG", strategies=strategy_set("E"), reference_course=OWN_COURSE_0134,
               safe_distance_margin=nm_to_m(0.05))
     sit = _trafficgen_0134()
-    imminent, max_dcpa, latest = (decide(sit, _params(fallback=f, **kw))
-                                  for f in ("imminent-first", "max-dcpa", "latest-conflict"))
-    assert imminent.fallback_level == 2 and imminent.chosen_by == "max-dcpa"
-    assert imminent.strategy_index == max_dcpa.strategy_index
-    assert latest.predicted_dcpa[0] < nm_to_m(0.1) < nm_to_m(0.8) < imminent.predicted_dcpa[0]
-    assert ControllerParameters().fallback == "imminent-first"
+    ordered, max_dcpa, latest = (decide(sit, _params(fallback=f, **kw))
+                                 for f in ("time-ordered", "max-dcpa", "latest-conflict"))
+    assert ordered.fallback_level == 2 and ordered.chosen_by == "max-dcpa"
+    assert ordered.strategy_index == max_dcpa.strategy_index
+    assert latest.predicted_dcpa[0] < nm_to_m(0.1) < nm_to_m(0.8) < ordered.predicted_dcpa[0]
+    assert ControllerParameters().fallback == "time-ordered"
 
 
-def test_imminent_first_clears_the_imminent_target_on_table1():
+def test_time_ordered_takes_latest_conflict_where_it_clears_the_imminent_target():
+    # Table 1 at 10 min: latest-conflict's strategy clears target 4, max-dcpa's first conflict
     sit = _table1_t600()
-    imminent = decide(sit, _table1_params(fallback="imminent-first"))
+    ordered = decide(sit, _table1_params())
     latest = decide(sit, _table1_params(fallback="latest-conflict"))
-    assert imminent.chosen_by == "imminent-first"
+    assert ordered.chosen_by == "latest-conflict" and ordered.strategy_index == latest.strategy_index
     target4 = list(TABLE1_SEED2_T600[1]).index(4)
-    assert imminent.predicted_dcpa[target4] >= DS and latest.predicted_dcpa[target4] >= DS
-    matrix = risk_matrix(sit, strategy_set("E"), 0.0, DS, 360.0, RiskWeights())
-    first = first_conflict_times(matrix, DS, nm_to_m(0.05))
-    assert first[imminent.strategy_index] > 25 * 60.0       # what is left comes later
+    assert ordered.predicted_dcpa[target4] >= DS
