@@ -227,22 +227,13 @@ def execute_run(spec: BenchmarkRun, runs_dir: str, fingerprint: str, engine: str
 
 
 # -- the benchmark ---------------------------------------------------------------------------------
-@dataclass
-class BenchmarkResult:
-    records: list[dict]
-    runs_total: int
-    runs_reused: int
-    runs_executed: int
-    failures: dict[str, str]
-    wall_time_s: float
+#: What :func:`run_benchmark` returns.
+BenchmarkResult = store.SweepResult
 
 
 def run_fingerprint(spec: BenchmarkRun, engine: str, code: str) -> str:
-    """Hash of what determines one run's result: its scenario, the engine and the code. A run
-    file is reused when its fingerprint matches, whatever else the invocation changes."""
-    text = json.dumps({"format": RUN_FORMAT, "scenario": spec.scenario, "engine": engine},
-                      sort_keys=True)
-    return hashlib.sha256(f"{text}:{code}".encode()).hexdigest()[:16]
+    """Hash of what determines one run's result: its scenario, the engine and the code."""
+    return store.run_fingerprint(RUN_FORMAT, spec.scenario, engine, code)
 
 
 @dataclass(frozen=True)
@@ -301,15 +292,6 @@ def _run_oracles(situations, config: BenchmarkConfig, runs_dir: Path, report_onl
     return records
 
 
-def _open_out(out: Path) -> None:
-    if out.exists() and not out.is_dir():
-        raise InvalidInputError(f"--out {out}: exists and is not a directory")
-    marker = out / "benchmark.json"
-    if out.is_dir() and any(out.iterdir()) and not marker.exists():
-        raise InvalidInputError(f"--out {out}: exists and holds something other than a navgame "
-                                "benchmark; choose another directory")
-
-
 def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = None, *,
                   scheduler: str | None = None, workers: int = 2, progress: bool = True,
                   label: str = "full", report_only: bool = False) -> BenchmarkResult:
@@ -324,7 +306,7 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
         raise InvalidInputError("the benchmark has no situations to run")
     specs = run_specs(situations, config)
     out = Path(out)
-    _open_out(out)
+    store.open_sweep_dir(out, "benchmark.json", "benchmark")
     code = store.code_fingerprint(RUN_MODULES)
     expected = {s.run_id: run_fingerprint(s, config.engine, code) for s in specs}
     runs_dir = out / "runs"

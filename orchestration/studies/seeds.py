@@ -12,7 +12,6 @@ minimum distance and final deviation over the seeds.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import socket
@@ -114,8 +113,7 @@ def seed_runs(scenario_path: Path, config: SeedsConfig) -> list[SeedRun]:
 
 def run_fingerprint(run: SeedRun, engine: str, code: str) -> str:
     """Hash of what determines one run's record: its scenario, the engine and the code."""
-    text = json.dumps({"format": RUN_FORMAT, "scenario": run.scenario, "engine": engine}, sort_keys=True)
-    return hashlib.sha256(f"{text}:{code}".encode()).hexdigest()[:16]
+    return store.run_fingerprint(RUN_FORMAT, run.scenario, engine, code)
 
 
 def execute_run(run: SeedRun, runs_dir: str, fingerprint: str, engine: str, code: str) -> dict:
@@ -134,22 +132,8 @@ def execute_run(run: SeedRun, runs_dir: str, fingerprint: str, engine: str, code
     return record
 
 
-@dataclass
-class SeedsResult:
-    records: list[dict]
-    runs_total: int
-    runs_reused: int
-    runs_executed: int
-    failures: dict[str, str]
-    wall_time_s: float
-
-
-def _open_out(out: Path) -> None:
-    if out.exists() and not out.is_dir():
-        raise InvalidInputError(f"--out {out}: exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not (out / "seeds.json").exists():
-        raise InvalidInputError(f"--out {out}: exists and holds something other than a navgame "
-                                "seed sweep; choose another directory")
+#: What :func:`run_seeds` returns.
+SeedsResult = store.SweepResult
 
 
 def run_seeds(out: str | Path, config: SeedsConfig | None = None, *, scenario_path=None,
@@ -160,7 +144,7 @@ def run_seeds(out: str | Path, config: SeedsConfig | None = None, *, scenario_pa
     scenario_path = Path(scenario_path or packaged_scenario("lisowski2023_table1.toml"))
     runs = seed_runs(scenario_path, config)
     out = Path(out)
-    _open_out(out)
+    store.open_sweep_dir(out, "seeds.json", "seed sweep")
     code = store.code_fingerprint(RUN_MODULES)
     expected = {r.run_id: run_fingerprint(r, config.engine, code) for r in runs}
     runs_dir = out / "runs"

@@ -17,12 +17,15 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Mapping
 
+from ..errors import InvalidInputError
 from ..files import atomic_write_text
 
-__all__ = ["RUN_MODULES", "code_fingerprint", "module_sources", "read_runs", "write_run_file"]
+__all__ = ["RUN_MODULES", "SweepResult", "code_fingerprint", "module_sources", "open_sweep_dir",
+           "read_runs", "run_fingerprint", "write_run_file"]
 
 #: What one run's result depends on besides models/ and fmus/: scenario -> system -> master.
 RUN_MODULES = ("navgame.orchestration.scenario", "navgame.orchestration.cosim",
@@ -96,3 +99,32 @@ def read_runs(runs_dir: Path, run_format: str, run_ids: Iterable[str] | None = N
                 continue
         found[run_id] = record
     return found
+
+
+def run_fingerprint(run_format: str, scenario: dict, engine: str, code: str) -> str:
+    """Hash of what determines one run's record: its format, scenario, engine and code. A record
+    is reused when its fingerprint matches, whatever else the invocation changes."""
+    text = json.dumps({"format": run_format, "scenario": scenario, "engine": engine}, sort_keys=True)
+    return hashlib.sha256(f"{text}:{code}".encode()).hexdigest()[:16]
+
+
+def open_sweep_dir(out: Path, marker: str, what: str) -> None:
+    """Check that ``out`` is new, empty or a sweep of this kind (it holds ``marker``)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {out}: exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not (out / marker).exists():
+        raise InvalidInputError(f"--out {out}: exists and holds something other than a navgame "
+                                f"{what}; choose another directory")
+
+
+@dataclass
+class SweepResult:
+    """What a sweep did: its records in run order, how many were reused or run, what failed."""
+
+    records: list[dict]
+    runs_total: int
+    runs_reused: int
+    runs_executed: int
+    failures: dict[str, str]
+    wall_time_s: float
