@@ -46,10 +46,10 @@ from . import store
 from .dask_sweep import DEFAULT_RETRIES, Task, progress_bar, run_recorded_tasks
 from .oracle import ORACLE_FORMAT, ORACLE_MODULES, oracle_record, oracle_run_id
 
-__all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_MODULES", "OracleRun", "execute_oracle", "oracle_specs",
+__all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_MODULES",
            "benchmark_scenario", "BenchmarkConfig", "BenchmarkResult", "BenchmarkRun",
-           "colregs_counts", "execute_run", "run_benchmark", "run_fingerprint", "run_metrics",
-           "run_specs", "situation_seed"]
+           "colregs_counts", "execute_oracle", "execute_run", "oracle_specs", "OracleRun",
+           "run_benchmark", "run_fingerprint", "run_metrics", "run_specs", "situation_seed"]
 
 RUN_FORMAT = "navgame-benchmark-run-3"
 #: What a benchmark run's result depends on besides models/ and fmus/ (import names).

@@ -22,7 +22,8 @@ from typing import Any, Callable, Iterator
 
 from ..errors import InvalidInputError
 
-__all__ = ["CONNECT_TIMEOUT_S", "DEFAULT_RETRIES", "dask_client", "Outcome", "progress_bar", "run_recorded_tasks", "run_tasks", "Task"]
+__all__ = ["CONNECT_TIMEOUT_S", "DEFAULT_RETRIES", "dask_client", "Outcome", "progress_bar",
+           "run_recorded_tasks", "run_tasks", "Task"]
 
 #: Seconds to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT_S = 20
