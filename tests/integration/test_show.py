@@ -118,8 +118,9 @@ def test_figure_of_a_game_run_marks_the_controllers_decisions(table1):
     assert proc.returncode == 0, proc.stderr
     decisions = json.loads((table1 / "summary.json").read_text())["decisions"]
     assert decisions > 1
-    # no decisions.csv: the decisions are those the recorded controller.* channels show
-    assert f"{decisions} decisions from timeseries.csv" in proc.stdout
+    # the run's own decision log, one row per decision
+    assert (table1 / "decisions.csv").exists()
+    assert f"{decisions} decisions from decisions.csv" in proc.stdout
     assert_png(table1 / "show.png", width=(1400, 2400), height=(750, 1300))
     assert_only_new(before, snapshot(table1), {"show.png"})
 
@@ -158,6 +159,7 @@ def test_decisions_csv_is_read_by_column_name(table1, reverse_columns):
 
 
 def test_without_decisions_csv_the_recorded_controller_channels_are_used(table1, demo):
+    (table1 / "decisions.csv").unlink()          # a run directory from before the decision log
     view = load_run(table1)
     count = view.recording.column("controller.decision_count")
     assert view.decisions.source == "timeseries.csv"
