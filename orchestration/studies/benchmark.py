@@ -43,7 +43,7 @@ from ..runs.results import summarise
 from ..scenario.model import SEED_LIMIT, scenario_from_dict
 from ..scenario.wiring import OWN
 from . import store
-from .dask_sweep import DEFAULT_RETRIES, Task, progress_bar, run_recorded_tasks
+from .dask_sweep import DEFAULT_RETRIES, Task, run_sweep_tasks
 from .oracle import ORACLE_FORMAT, ORACLE_MODULES, oracle_record, oracle_run_id
 
 __all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_MODULES",
@@ -278,17 +278,13 @@ def _run_oracles(situations, config: BenchmarkConfig, runs_dir: Path, report_onl
     records = store.read_runs(runs_dir, ORACLE_FORMAT, expected,
                               fingerprint=None if report_only else expected)
     pending = [] if report_only else [s for s in specs if s.run_id not in records]
-    if pending:
-        tasks = [Task(f"navgame-oracle-{expected[s.run_id]}-{s.run_id}", execute_oracle,
-                      (s, str(runs_dir.resolve()), expected[s.run_id], config.strategy_set,
-                       config.safe_distance_nm)) for s in pending]
-        update, close = progress_bar(len(specs), len(records), progress, "oracle")
-        try:
-            run_recorded_tasks(tasks, {t.key: s.run_id for t, s in zip(tasks, pending)}, runs_dir,
-                               store.write_run_file, scheduler, workers, config.retries, update,
-                               records, failures)
-        finally:
-            close()
+    tasks = [Task(f"navgame-oracle-{expected[s.run_id]}-{s.run_id}", execute_oracle,
+                  (s, str(runs_dir.resolve()), expected[s.run_id], config.strategy_set,
+                   config.safe_distance_nm)) for s in pending]
+    run_sweep_tasks(tasks, {t.key: s.run_id for t, s in zip(tasks, pending)}, runs_dir,
+                    scheduler=scheduler, workers=workers, retries=config.retries, records=records,
+                    failures=failures, engine="inprocess",
+                    progress=(len(specs), len(records), progress, "oracle"))
     return records
 
 
@@ -323,22 +319,13 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
     if pending and report_only:
         failures.update({s.run_id: "no run file (--report-only runs nothing)" for s in pending})
         pending = []
-    if pending:
-        if config.engine == "fmu" and scheduler is None:
-            from navgame.fmus.builder import DEFAULT_MAX_TARGETS
-
-            from ..cosim.fmu_cache import ensure_fmus
-            ensure_fmus(DEFAULT_MAX_TARGETS)
-        tasks = [Task(f"navgame-benchmark-{expected[s.run_id]}-{s.run_id}", execute_run,
-                      (s, str(runs_dir.resolve()), expected[s.run_id], config.engine, code))
-                 for s in pending]
-        update, close = progress_bar(len(specs), reused, progress, "benchmark")
-        try:
-            run_recorded_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)},
-                               runs_dir, store.write_run_file, scheduler, workers, config.retries, update,
-                               records, failures)
-        finally:
-            close()
+    tasks = [Task(f"navgame-benchmark-{expected[s.run_id]}-{s.run_id}", execute_run,
+                  (s, str(runs_dir.resolve()), expected[s.run_id], config.engine, code))
+             for s in pending]
+    run_sweep_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)}, runs_dir,
+                    scheduler=scheduler, workers=workers, retries=config.retries, records=records,
+                    failures=failures, engine=config.engine,
+                    progress=(len(specs), reused, progress, "benchmark"))
     failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()
                      if not rec.get("complete")})
     ordered = [records[s.run_id] for s in specs if s.run_id in records]

@@ -23,7 +23,7 @@ from typing import Any, Callable, Iterator
 from ..errors import InvalidInputError
 
 __all__ = ["CONNECT_TIMEOUT_S", "DEFAULT_RETRIES", "dask_client", "Outcome", "progress_bar",
-           "run_recorded_tasks", "run_tasks", "Task"]
+           "run_recorded_tasks", "run_sweep_tasks", "run_tasks", "Task"]
 
 #: Seconds to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT_S = 20
@@ -130,3 +130,25 @@ def progress_bar(total: int, initial: int, enabled: bool, label: str):
     from tqdm import tqdm
     bar = tqdm(total=total, initial=initial, unit="run", desc=label, mininterval=0.5)
     return (lambda outcome: bar.update(1)), bar.close
+
+
+def run_sweep_tasks(tasks: list[Task], run_ids: dict[str, str], runs_dir, *, scheduler: str | None,
+                    workers: int, retries: int, records: dict, failures: dict, engine: str,
+                    progress: tuple[int, int, bool, str]) -> None:
+    """:func:`run_recorded_tasks` with what every sweep does around it: with the ``fmu`` engine on
+    a local cluster the FMUs are built once, before the workers need them; a progress bar
+    (``progress`` = total, already done, enabled, label) counts the finished runs."""
+    if not tasks:
+        return
+    if engine == "fmu" and scheduler is None:
+        from navgame.fmus.builder import DEFAULT_MAX_TARGETS
+
+        from ..cosim.fmu_cache import ensure_fmus
+        ensure_fmus(DEFAULT_MAX_TARGETS)
+    from .store import write_run_file
+    update, close = progress_bar(*progress)
+    try:
+        run_recorded_tasks(tasks, run_ids, runs_dir, write_run_file, scheduler, workers, retries,
+                           update, records, failures)
+    finally:
+        close()

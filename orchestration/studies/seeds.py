@@ -27,7 +27,7 @@ from ..runs.results import summarise
 from ..scenario.model import SEED_LIMIT, load_scenario, packaged_scenario, scenario_from_dict
 from ..scenario.overrides import apply_overrides, with_control_overrides
 from . import store
-from .dask_sweep import DEFAULT_RETRIES, Task, progress_bar, run_recorded_tasks
+from .dask_sweep import DEFAULT_RETRIES, Task, run_sweep_tasks
 from .paper import ARTICLE_CONTROL, VARIANTS
 
 __all__ = ["ENGINES", "RUN_FORMAT", "RUN_MODULES", "SeedRun", "SeedsConfig", "SeedsResult",
@@ -153,22 +153,12 @@ def run_seeds(out: str | Path, config: SeedsConfig | None = None, *, scenario_pa
     reused = len(records)
     pending = [r for r in runs if r.run_id not in records]
     failures: dict[str, str] = {}
-    if pending:
-        if config.engine == "fmu" and scheduler is None:
-            from navgame.fmus.builder import DEFAULT_MAX_TARGETS
-
-            from ..cosim.fmu_cache import ensure_fmus
-            ensure_fmus(DEFAULT_MAX_TARGETS)
-        tasks = [Task(f"navgame-seeds-{expected[r.run_id]}-{r.run_id}", execute_run,
-                      (r, str(runs_dir.resolve()), expected[r.run_id], config.engine, code))
-                 for r in pending]
-        update, close = progress_bar(len(runs), reused, progress, "seeds")
-        try:
-            run_recorded_tasks(tasks, {t.key: r.run_id for t, r in zip(tasks, pending)}, runs_dir,
-                               store.write_run_file, scheduler, workers, config.retries, update,
-                               records, failures)
-        finally:
-            close()
+    tasks = [Task(f"navgame-seeds-{expected[r.run_id]}-{r.run_id}", execute_run,
+                  (r, str(runs_dir.resolve()), expected[r.run_id], config.engine, code))
+             for r in pending]
+    run_sweep_tasks(tasks, {t.key: r.run_id for t, r in zip(tasks, pending)}, runs_dir,
+                    scheduler=scheduler, workers=workers, retries=config.retries, records=records,
+                    failures=failures, engine=config.engine, progress=(len(runs), reused, progress, "seeds"))
     failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()
                      if not rec.get("complete")})
     ordered = [records[r.run_id] for r in runs if r.run_id in records]

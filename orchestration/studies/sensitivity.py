@@ -57,7 +57,7 @@ from ..scenario.model import Scenario, load_scenario, scenario_from_dict
 from ..scenario.overrides import apply_overrides
 from ..scenario.wiring import CONTROLLER, controller_model_parameters
 from . import store
-from .dask_sweep import DEFAULT_RETRIES, Task, progress_bar, run_recorded_tasks
+from .dask_sweep import DEFAULT_RETRIES, Task, run_sweep_tasks
 
 __all__ = ["AXES", "CSV_COLUMNS", "ENGINES", "NOISE_SIGMA_KEYS", "RUN_FORMAT", "SENSOR_BIAS_KEYS",
            "SI_CONVERSION", "assemble_rows", "Axis", "code_fingerprint", "execute_run",
@@ -396,23 +396,6 @@ def _open_sweep(out: Path, base: Scenario, config: SweepConfig, scenario_path: P
     return current
 
 
-def _execute(pending: list[SensitivityRun], runs_dir: Path, sweep_fingerprint: str,
-             config: SweepConfig, scheduler: str | None, workers: int, progress, records: dict,
-             failures: dict) -> None:
-    """Run ``pending`` as Dask tasks; fill ``records`` (by run id) and ``failures``."""
-    if config.engine == "fmu" and scheduler is None:
-        from navgame.fmus.builder import DEFAULT_MAX_TARGETS
-
-        from ..cosim.fmu_cache import ensure_fmus
-        ensure_fmus(DEFAULT_MAX_TARGETS)        # build once, before the workers need them
-    tasks = [Task(f"navgame-sensitivity-{sweep_fingerprint}-{spec.run_id}", execute_run,
-                  (spec, str(runs_dir.resolve()), sweep_fingerprint, config.engine))
-             for spec in pending]
-    run_recorded_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)},
-                       runs_dir, store.write_run_file, scheduler, workers, config.retries, progress,
-                       records, failures)
-
-
 def run_sensitivity(scenario_path: str | Path, out: str | Path, config: SweepConfig | None = None,
                     *, scheduler: str | None = None, workers: int = 2, progress: bool = True,
                     report_only: bool = False) -> SweepResult:
@@ -442,12 +425,13 @@ def run_sensitivity(scenario_path: str | Path, out: str | Path, config: SweepCon
     if pending and report_only:
         failures.update({spec.run_id: "no run file (--report-only runs nothing)" for spec in pending})
     elif pending:
-        update, close = progress_bar(len(specs), reused, progress, "sensitivity")
-        try:
-            _execute(pending, runs_dir, sweep["fingerprint"], config, scheduler, workers, update,
-                     records, failures)
-        finally:
-            close()
+        tasks = [Task(f"navgame-sensitivity-{sweep['fingerprint']}-{spec.run_id}", execute_run,
+                      (spec, str(runs_dir.resolve()), sweep["fingerprint"], config.engine))
+                 for spec in pending]
+        run_sweep_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)},
+                        runs_dir, scheduler=scheduler, workers=workers, retries=config.retries,
+                        records=records, failures=failures, engine=config.engine,
+                        progress=(len(specs), reused, progress, "sensitivity"))
     rows = assemble_rows(points, static, records)
     atomic_write_text(out / "sensitivity.csv", rows_csv(rows))
     wall = time.perf_counter() - start
