@@ -16,9 +16,10 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   wiring and diagnostics but not used: DCPA and TCPA are recomputed for every strategy pair.
 * parameters ``algorithm`` (Integer: 0 = game control G, 1 = non-game control NG),
   ``selection`` (Integer: 0 = min-deviation, 1 = min-risk), ``fallback`` (Integer: what
-  fallback (b) orders, 0 = the game solution, 1 = max-dcpa, 2 = latest-conflict), ``hedge``
-  (Integer: what G orders at fallback level 1, 0 = the game solution, 1 = robust,
-  2 = course-keeping), the strategy progressions, D_s,
+  fallback (b) orders, 0 = the game solution, 1 = max-dcpa, 2 = latest-conflict,
+  3 = time-ordered), ``hedge`` (Integer: what G orders at fallback level 1, 0 = the game
+  solution, 1 = robust, 2 = course-keeping), ``horizon_scope`` (Integer: what the decision
+  horizon applies to, 0 = pair, 1 = target), the strategy progressions, D_s,
   T_s, the weights of eq. (6), ``decision_period``, ``decision_horizon``, ``reference_course``
   and ``advance_time``.
 * outputs ``course_order``, ``course_alteration`` (rad), ``game_value``, ``max_risk``,
@@ -79,6 +80,9 @@ INTEGER_PARAMETERS = (
     ("hedge", 1, "G at fallback level 1 (safe against course keeping only): 0 = game solution, "
                  "1 = robust (largest smallest DCPA over every target strategy, default), "
                  "2 = course-keeping (smallest such alteration, NG's choice)"),
+    ("horizon_scope", 1, "what decision_horizon applies to: 0 = pair (only strategy-target pairs "
+                         "with TCPA within it constrain), 1 = target (every approach to a target "
+                         "some strategy meets within it constrains; default)"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),

@@ -23,8 +23,12 @@ the own optimal strategies, and the dual gives them probability 0 (see
 with no adversary left the own ship minimises the risk of its most dangerous target in pure
 strategies, ``Q^NG = min_i max_k r_k`` (eq. 8, :func:`solve_pure_minimax`).
 
-**Decision** (docs/architecture.md §4, steps 2–3). A pair (i, column) *constrains* when
-``0 <= TCPA <= decision_horizon``; own strategy i is *acceptable* when ``DCPA >= D_s`` for every
+**Decision** (docs/architecture.md §4, steps 2–3). A column (a target, or a target strategy)
+is *in the horizon* when some own strategy meets it at ``0 <= TCPA <= decision_horizon``; then
+every pair (i, column) with ``TCPA >= 0`` *constrains* (``horizon_scope = "target"``, the
+default: an alteration that only postpones a close approach past the horizon is not safe;
+``"pair"``, the earlier rule, lets only pairs within the horizon constrain,
+:func:`constraining_pairs`). Own strategy i is *acceptable* when ``DCPA >= D_s`` for every
 constraining pair of every assumed column. Candidate rows, in order of fallback:
 
 ====================  =======================================  =====================
@@ -94,6 +98,10 @@ HEDGES = ("game", "robust", "course-keeping")
 #: largest; "latest-conflict" the strategy whose first predicted violation of D_s is latest;
 #: "game" the game solution over all strategies (eq. 7/8 read literally).
 FALLBACKS = ("game", "max-dcpa", "latest-conflict", "time-ordered")
+#: Which approaches the decision horizon lets constrain acceptability
+#: (:func:`constraining_pairs`): "target" (default) every approach to a target some own
+#: strategy meets within the horizon; "pair" only the (strategy, target) pairs within it.
+HORIZON_SCOPES = ("pair", "target")
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
            "latest-conflict")
@@ -261,11 +269,45 @@ def pure_strategy(mixed: np.ndarray, candidates: np.ndarray) -> int:
 
 
 # -- acceptability -----------------------------------------------------------------------------
+def constraining_pairs(tcpa: np.ndarray, decision_horizon: float, scope: str = "target") -> np.ndarray:
+    """Which (own strategy, column) pairs constrain acceptability; ``tcpa`` is (I, columns), row
+    0 the reference course (no alteration, the own ship's route).
+
+    ``scope = "pair"``: the pairs with ``0 <= TCPA <= decision_horizon``. ``scope = "target"``
+    (default): those, and every pair of a column (a target, or a target strategy) that the
+    route meets ahead within the horizon (``0 < TCPA(0, column) <= decision_horizon``),
+    however late the strategy meets it: a target that threatens the route now stays a
+    constraint of every alteration until it is passed.
+
+    Why "target": with "pair", an alteration that slows the closing of a target until its TCPA
+    passes the horizon counts as acceptable although it only postpones the close approach. The
+    next decision, a period later, finds the TCPA back inside the horizon and alters a little
+    more; on a crossing from port with a faster target the own ship crept 5 deg a minute to
+    60 deg and passed at 0.43 nm, where one 35-deg alteration passes at 0.73 nm
+    (docs/safe_game_control.md, *Postponed, not avoided*). Only the route decides whether a
+    column is in the horizon: were any strategy enough, an alteration towards a distant ship
+    abeam would put it in the horizon and make a 5-deg alteration that meets it in three hours
+    unacceptable.
+
+    >>> t = np.array([[600.0, 3000.0, 0.0], [1500.0, 3000.0, 900.0]])  # 2 strategies x 3 columns
+    >>> constraining_pairs(t, 1200.0).tolist()
+    [[True, False, True], [True, False, True]]
+    >>> constraining_pairs(t, 1200.0, "pair").tolist()
+    [[True, False, True], [False, False, True]]
+    """
+    within = (tcpa >= 0.0) & (tcpa <= decision_horizon)
+    if scope == "pair":
+        return within
+    route = tcpa[:1]
+    return within | ((tcpa >= 0.0) & (route > 0.0) & (route <= decision_horizon))
+
+
 def acceptable_strategies(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
-                          course_keeping_only: bool, margin: float = 0.0) -> np.ndarray:
+                          course_keeping_only: bool, margin: float = 0.0,
+                          scope: str = "target") -> np.ndarray:
     """Own strategies (I,) acceptable against every assumed column (docs/architecture.md §4, step 2).
 
-    A pair constrains when ``0 <= TCPA <= decision_horizon``; row i is acceptable when
+    Pairs constrain as :func:`constraining_pairs` says for ``scope``; row i is acceptable when
     ``DCPA >= D_s`` for all its constraining pairs (article eq. 3, ``D_min^k − D_s >= 0``).
     ``margin`` is added to ``D_s`` for predicted approaches (``TCPA > 0``) only: it covers the
     error of the ARPA's extrapolated CPA; a receding pair's DCPA is the present range, which
@@ -273,27 +315,28 @@ def acceptable_strategies(matrix: RiskMatrix, safe_distance: float, decision_hor
     """
     dcpa = matrix.assumed(matrix.dcpa, course_keeping_only)
     tcpa = matrix.assumed(matrix.tcpa, course_keeping_only)
-    constraining = (tcpa >= 0.0) & (tcpa <= decision_horizon)
+    constraining = constraining_pairs(tcpa, decision_horizon, scope)
     required = np.where(tcpa > 0.0, safe_distance + margin, safe_distance)
     return (~constraining | (dcpa >= required)).all(axis=1)
 
 
-def max_dcpa_strategy(matrix: RiskMatrix, decision_horizon: float) -> int:
+def max_dcpa_strategy(matrix: RiskMatrix, decision_horizon: float, scope: str = "target") -> int:
     """Row whose smallest DCPA over its constraining course-keeping pairs is largest.
 
-    A pair constrains when ``0 <= TCPA <= decision_horizon`` (as in
-    :func:`acceptable_strategies`); a row without constraining pairs counts as infinitely safe.
+    Pairs constrain as in :func:`acceptable_strategies` (:func:`constraining_pairs`); a row
+    without constraining pairs counts as infinitely safe.
     Ties (within 1 m) go to the smaller alteration (rows ascend in alteration).
     """
     worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
-                        decision_horizon)
+                        decision_horizon, scope)
     return _first_largest(worst, np.arange(worst.size), 1.0)
 
 
-def _worst_dcpa(dcpa: np.ndarray, tcpa: np.ndarray, decision_horizon: float) -> np.ndarray:
-    """Per row, the smallest DCPA over its constraining pairs (``0 <= TCPA <= horizon``), inf
+def _worst_dcpa(dcpa: np.ndarray, tcpa: np.ndarray, decision_horizon: float,
+                scope: str = "target") -> np.ndarray:
+    """Per row, the smallest DCPA over its constraining pairs (:func:`constraining_pairs`), inf
     when it has none."""
-    constraining = (tcpa >= 0.0) & (tcpa <= decision_horizon)
+    constraining = constraining_pairs(tcpa, decision_horizon, scope)
     return np.where(constraining, dcpa, np.inf).min(axis=tuple(range(1, dcpa.ndim)))
 
 
@@ -304,7 +347,8 @@ def _first_largest(values: np.ndarray, rows: np.ndarray, tolerance: float) -> in
     return int(rows[np.flatnonzero(sub >= sub.max() - tolerance)[0]])
 
 
-def robust_strategy(matrix: RiskMatrix, candidates: np.ndarray, decision_horizon: float) -> int:
+def robust_strategy(matrix: RiskMatrix, candidates: np.ndarray, decision_horizon: float,
+                    scope: str = "target") -> int:
     """G's hedge at fallback level 1: the candidate whose smallest DCPA over every target
     strategy is largest.
 
@@ -313,7 +357,7 @@ def robust_strategy(matrix: RiskMatrix, candidates: np.ndarray, decision_horizon
     are safe against course-keeping targets; of them this one is least hurt by the worst
     manoeuvre of any target (a maximin on distance rather than on the risk of eq. 6).
     """
-    worst = _worst_dcpa(matrix.dcpa, matrix.tcpa, decision_horizon)
+    worst = _worst_dcpa(matrix.dcpa, matrix.tcpa, decision_horizon, scope)
     return _first_largest(worst, np.flatnonzero(candidates), 1.0)
 
 
@@ -330,7 +374,7 @@ def first_conflict_times(matrix: RiskMatrix, safe_distance: float, margin: float
 
 
 def latest_conflict_strategy(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
-                             decision_period: float, margin: float = 0.0) -> int:
+                             decision_period: float, margin: float = 0.0, scope: str = "target") -> int:
     """Fallback (b): the strategy whose first violation of D_s comes latest.
 
     When every strategy violates D_s against some course-keeping target, deal with the most
@@ -347,7 +391,7 @@ def latest_conflict_strategy(matrix: RiskMatrix, safe_distance: float, decision_
     rows = np.flatnonzero(first >= latest - decision_period) if np.isfinite(latest) else \
         np.flatnonzero(np.isinf(first))
     worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
-                        decision_horizon)
+                        decision_horizon, scope)
     return _first_largest(worst, rows, 1.0)
 
 
@@ -361,7 +405,8 @@ def _first_conflict_target(matrix: RiskMatrix, row: int, safe_distance: float, m
 
 
 def time_ordered_strategy(matrix: RiskMatrix, safe_distance: float, decision_horizon: float,
-                          decision_period: float, margin: float = 0.0) -> tuple[int, str]:
+                          decision_period: float, margin: float = 0.0,
+                          scope: str = "target") -> tuple[int, str]:
     """Fallback (b): the latest-conflict strategy when it clears the max-dcpa strategy's first
     conflict, else the max-dcpa strategy.
 
@@ -372,8 +417,9 @@ def time_ordered_strategy(matrix: RiskMatrix, safe_distance: float, decision_hor
     onto it. So take the latest-conflict strategy in the first case and the max-dcpa strategy
     (:func:`max_dcpa_strategy`) in the second. Returns the row and what chose it.
     """
-    latest = latest_conflict_strategy(matrix, safe_distance, decision_horizon, decision_period, margin)
-    largest = max_dcpa_strategy(matrix, decision_horizon)
+    latest = latest_conflict_strategy(matrix, safe_distance, decision_horizon, decision_period, margin,
+                                      scope)
+    largest = max_dcpa_strategy(matrix, decision_horizon, scope)
     if _first_conflict_target(matrix, latest, safe_distance, margin) == \
             _first_conflict_target(matrix, largest, safe_distance, margin):
         return largest, "max-dcpa"
@@ -421,7 +467,10 @@ class ControllerParameters:
     decision_period
         The article's step time ``t_s`` (s, default 60): a new decision every period.
     decision_horizon
-        A pair with TCPA beyond this (s, default 20 min) does not constrain acceptability.
+        A target no own strategy meets within this (s, default 20 min) does not constrain
+        acceptability (:func:`constraining_pairs`).
+    horizon_scope
+        ``"target"`` (default) or ``"pair"``: what the horizon applies to (:data:`HORIZON_SCOPES`).
     reference_course
         ``ψ_ref`` (rad): own alterations are relative to it.
     advance_time
@@ -433,6 +482,7 @@ class ControllerParameters:
     selection: str = "min-deviation"
     fallback: str = "time-ordered"
     hedge: str = "robust"
+    horizon_scope: str = "target"
     strategies: StrategySet = field(default_factory=lambda: strategy_set("E"))
     safe_distance: float = nm_to_m(1.0)
     safe_distance_margin: float = 0.0
@@ -452,6 +502,8 @@ class ControllerParameters:
             raise ValueError(f"fallback = {self.fallback!r} must be one of {FALLBACKS}")
         if self.hedge not in HEDGES:
             raise ValueError(f"hedge = {self.hedge!r} must be one of {HEDGES}")
+        if self.horizon_scope not in HORIZON_SCOPES:
+            raise ValueError(f"horizon_scope = {self.horizon_scope!r} must be one of {HORIZON_SCOPES}")
         for name in ("safe_distance", "safe_time", "decision_period", "decision_horizon"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -486,7 +538,7 @@ class ControllerParameters:
         real = {name: float(values[name]) for name in FLAT_REAL_PARAMETERS}
         return cls(
             algorithm=codes["algorithm"], selection=codes["selection"], fallback=codes["fallback"],
-            hedge=codes["hedge"],
+            hedge=codes["hedge"], horizon_scope=codes["horizon_scope"],
             strategies=StrategySet(real["own_max_alteration"], real["own_alteration_step"],
                                    real["target_max_alteration"], real["target_alteration_step"],
                                    strategy_name),
@@ -499,7 +551,7 @@ class ControllerParameters:
 
 #: The flat form's integer parameters: name -> the choices its code indexes.
 FLAT_CODES = {"algorithm": ALGORITHMS, "selection": SELECTIONS, "fallback": FALLBACKS,
-              "hedge": HEDGES}
+              "hedge": HEDGES, "horizon_scope": HORIZON_SCOPES}
 #: The flat form's real parameters (SI), in the GameController FMU's order.
 FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max_alteration",
                         "target_alteration_step", "safe_distance", "safe_distance_margin",
@@ -588,25 +640,26 @@ def _no_threat_decision(params: ControllerParameters) -> Decision:
 def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: int, rows: np.ndarray,
                      own: np.ndarray, candidates: np.ndarray) -> tuple[int, str]:
     """The row the decision rule takes, and what took it (module docstring)."""
+    scope = params.horizon_scope
     if level == 0:
         if params.selection == "min-deviation":
             return int(rows[0]), "min-deviation"                      # smallest acceptable alteration
         return pure_strategy(own, candidates), "game"
     if level == 1:                                                    # G only
         if params.hedge == "robust":
-            return robust_strategy(matrix, candidates, params.decision_horizon), "robust"
+            return robust_strategy(matrix, candidates, params.decision_horizon, scope), "robust"
         if params.hedge == "course-keeping":
             return int(rows[0]), "course-keeping"
         return pure_strategy(own, candidates), "game"
     if params.fallback == "time-ordered":
         return time_ordered_strategy(matrix, params.safe_distance, params.decision_horizon,
-                                     params.decision_period, params.safe_distance_margin)
+                                     params.decision_period, params.safe_distance_margin, scope)
     if params.fallback == "latest-conflict":
         return latest_conflict_strategy(matrix, params.safe_distance, params.decision_horizon,
-                                        params.decision_period, params.safe_distance_margin), \
-            "latest-conflict"
+                                        params.decision_period, params.safe_distance_margin,
+                                        scope), "latest-conflict"
     if params.fallback == "max-dcpa":
-        return max_dcpa_strategy(matrix, params.decision_horizon), "max-dcpa"
+        return max_dcpa_strategy(matrix, params.decision_horizon, scope), "max-dcpa"
     return pure_strategy(own, candidates), "game"
 
 
@@ -614,9 +667,10 @@ def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
     """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4)."""
     keeping_only = params.course_keeping_only
     ds, margin, horizon = params.safe_distance, params.safe_distance_margin, params.decision_horizon
-    acceptable_keeping = acceptable_strategies(matrix, ds, horizon, True, margin)
+    scope = params.horizon_scope
+    acceptable_keeping = acceptable_strategies(matrix, ds, horizon, True, margin, scope)
     acceptable_all = (acceptable_keeping if keeping_only else acceptable_strategies(
-        matrix, ds, horizon, False, margin))
+        matrix, ds, horizon, False, margin, scope))
     candidates, level = candidate_rows(params.algorithm, acceptable_all, acceptable_keeping)
     game = matrix.game_matrix(keeping_only)
     rows = np.flatnonzero(candidates)

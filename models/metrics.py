@@ -3,7 +3,9 @@
 * cross-track deviation of the own ship from its initial course line
   ``d = -(n - n0) sin(psi0) + (e - e0) cos(psi0)`` (positive to starboard), the article's
   final deviation *d* (§4.1);
-* own-target distances and the closest approach to each target.
+* own-target distances and the closest approach to each target, within the recording and, for
+  motion held beyond its end, the straight-line closest approach still to come
+  (:func:`closest_approaches_held`).
 """
 from __future__ import annotations
 
@@ -27,6 +29,38 @@ def closest_approaches(own_north, own_east, target_north, target_east):
     d = distances(own_north, own_east, target_north, target_east)
     idx = np.argmin(d, axis=0)
     return d[idx, np.arange(d.shape[1])], idx
+
+
+def closest_approaches_held(time, own_north, own_east, target_north, target_east):
+    """Per target: the smallest distance (m) if every ship holds its final motion for ever.
+
+    The smallest recorded distance, or, where a target is still closing at the last sample,
+    the straight-line DCPA from there if smaller (velocities from the last two samples, DCPA as
+    in :func:`navgame.models.kinematics.dcpa_tcpa`). For a motion that is held after the
+    recording ends (a constant alteration), a recording that stops before the closest approach
+    would otherwise count an approach that was only postponed as avoided.
+
+    >>> t = np.array([0.0, 1.0])
+    >>> on, oe = np.array([0.0, 0.0]), np.array([0.0, 10.0])         # own ship: east at 10 m/s
+    >>> tn, te = np.array([[500.0], [500.0]]), np.array([[1000.0], [990.0]])  # target: west at 10 m/s
+    >>> [round(float(d), 6) for d in closest_approaches_held(t, on, oe, tn, te)]
+    [500.0]
+    >>> [round(float(d), 1) for d in closest_approaches(on, oe, tn, te)[0]]
+    [1100.2]
+    """
+    from .kinematics import dcpa_tcpa
+    recorded, _ = closest_approaches(own_north, own_east, target_north, target_east)
+    time, own_north, own_east = (np.asarray(a, float) for a in (time, own_north, own_east))
+    target_north, target_east = np.asarray(target_north, float), np.asarray(target_east, float)
+    if time.size < 2 or time[-1] <= time[-2]:
+        return recorded
+    dt = time[-1] - time[-2]
+    rel_n = target_north[-1] - own_north[-1]
+    rel_e = target_east[-1] - own_east[-1]
+    rel_vn = (target_north[-1] - target_north[-2] - own_north[-1] + own_north[-2]) / dt
+    rel_ve = (target_east[-1] - target_east[-2] - own_east[-1] + own_east[-2]) / dt
+    ahead, _ = dcpa_tcpa(rel_n, rel_e, rel_vn, rel_ve)
+    return np.minimum(recorded, ahead)
 
 
 #: Range rates above this (m/s) count as "not closing": a target on a parallel course at the

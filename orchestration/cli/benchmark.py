@@ -17,7 +17,7 @@ SITUATION_SETS = ("full", "standard", "trafficgen", "reduced")
 def register(subparsers) -> None:
     """Add the ``benchmark`` subcommand."""
     from navgame.models.behaviour import BEHAVIOURS
-    from navgame.models.game import FALLBACKS, HEDGES
+    from navgame.models.game import FALLBACKS, HEDGES, HORIZON_SCOPES
     p = subparsers.add_parser("benchmark", help="encounter benchmark: G and NG under keep-course, "
                               "COLREG, adversarial and random targets, with COLREG metrics (Dask)")
     p.add_argument("--out", default="results/benchmark", help="output directory; an interrupted "
@@ -38,6 +38,9 @@ def register(subparsers) -> None:
     p.add_argument("--hedge", choices=HEDGES, default="robust",
                    help="what G orders when its strategies are safe against course-keeping targets "
                         "only: robust (default), the game solution, or course-keeping (NG's choice)")
+    p.add_argument("--horizon-scope", choices=HORIZON_SCOPES, default="target",
+                   help="what the decision horizon applies to: target (default; every approach to a "
+                        "target some strategy meets within it constrains) or pair (only pairs within it)")
     p.add_argument("--seeds", type=comma_list, default=("1",),
                    help="comma-separated base seeds; every situation runs once per seed (ARPA noise "
                         "and random targets differ; default 1)")
@@ -45,6 +48,10 @@ def register(subparsers) -> None:
                    help="behaviours whose situations get the oracle, the best constant own alteration "
                         "against the targets as they actually move (default keep-course,colregs; "
                         "'none' for no oracle)")
+    p.add_argument("--oracle-start", type=float, default=None, metavar="SECONDS",
+                   help="when the oracle's own ship may first alter (default: the decision period, "
+                        "the controller's first decision with tracks; 0 for perfect information "
+                        "from the start)")
     p.add_argument("--report-only", action="store_true",
                    help="run nothing: rebuild BENCHMARK.md, the tables and figures from the run "
                         "files in --out (also when the navgame code changed since)")
@@ -80,8 +87,9 @@ def cmd_benchmark(args) -> int:
     config = BenchmarkConfig(algorithms=tuple(dict.fromkeys(a.upper() for a in args.algorithms)),
                              behaviours=tuple(dict.fromkeys(args.behaviours)), engine=args.engine,
                              seeds=_seeds(args.seeds), retries=args.retries, fallback=args.fallback,
-                             hedge=args.hedge,
-                             oracle_behaviours=() if args.oracle == ("none",) else tuple(args.oracle))
+                             hedge=args.hedge, horizon_scope=args.horizon_scope,
+                             oracle_behaviours=() if args.oracle == ("none",) else tuple(args.oracle),
+                             oracle_start_s=args.oracle_start)
     situations = selected_situations(args.situation_set, args.families)
     result = run_benchmark(situations, args.out, config, scheduler=args.scheduler,
                            workers=args.workers, label=args.situation_set,

@@ -289,23 +289,32 @@ def _family_table(records, behaviours, algorithms) -> list[str]:
 
 def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | None = None) -> list[dict]:
     """Per (behaviour with an oracle, algorithm): the D_s violations in situations the oracle can
-    keep clear (the controller's fault) and in those it cannot (the action space's)."""
-    keeps = {(o["situation"], o["behaviour"]): bool(o["keeps_clear"]) for o in oracles}
+    keep clear (the controller's fault) and in those it cannot (the action space's).
+
+    An oracle record with a ``seed`` (random targets) judges the runs of that seed only; one
+    without judges every seed. ``situations`` and ``oracle_keeps_clear`` count oracle records
+    (situations, or situation-seeds)."""
+    keeps = {(o["situation"], o["behaviour"], o.get("seed")): bool(o["keeps_clear"]) for o in oracles}
+
+    def oracle_of(run):
+        return keeps.get((run["situation"], run["behaviour"], run.get("seed")),
+                         keeps.get((run["situation"], run["behaviour"], None)))
+
     rows = []
     for behaviour in behaviours:
-        situations = {s for s, b in keeps if b == behaviour}
-        if not situations:
+        units = {(s, seed) for s, b, seed in keeps if b == behaviour
+                 and (clear_start is None or s in clear_start)}
+        if not units:
             continue
-        if clear_start is not None:
-            situations &= clear_start
-        clear = {s for s in situations if keeps[(s, behaviour)]}
         for algorithm in algorithms:
             runs = [r for r in _complete(records) if r["behaviour"] == behaviour
-                    and r["algorithm"] == algorithm and r["situation"] in situations]
-            fault = [r for r in runs if r["situation"] in clear]
-            space = [r for r in runs if r["situation"] not in clear]
-            rows.append({"behaviour": behaviour, "algorithm": algorithm, "situations": len(situations),
-                         "oracle_keeps_clear": len(clear), "runs": len(runs),
+                    and r["algorithm"] == algorithm and oracle_of(r) is not None
+                    and (clear_start is None or r["situation"] in clear_start)]
+            fault = [r for r in runs if oracle_of(r)]
+            space = [r for r in runs if not oracle_of(r)]
+            rows.append({"behaviour": behaviour, "algorithm": algorithm, "situations": len(units),
+                         "oracle_keeps_clear": sum(keeps[(s, behaviour, seed)] for s, seed in units),
+                         "runs": len(runs),
                          "violations_oracle_clear": sum(r["ds_violations"] > 0 for r in fault),
                          "runs_oracle_clear": len(fault),
                          "violations_oracle_not_clear": sum(r["ds_violations"] > 0 for r in space),
@@ -316,7 +325,7 @@ def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | No
 
 
 def _oracle_lines(rows) -> list[str]:
-    lines = ["| behaviour | algorithm | situations (clear start) | oracle keeps D_s | runs violating D_s where the oracle keeps it (controller) | where it cannot (action space) |",
+    lines = ["| behaviour | algorithm | situations, per seed for random targets (clear start) | oracle keeps D_s | runs violating D_s where the oracle keeps it (controller) | where it cannot (action space) |",
              "|---|---|---|---|---|---|"]
     for o in rows:
         lines.append(f"| {o['behaviour']} | {o['algorithm']} | {o['situations']} | {o['oracle_keeps_clear']} | "
@@ -328,6 +337,11 @@ def _oracle_lines(rows) -> list[str]:
                   + "; ".join(f"{a} under {b}: `{f}`" for b, a, f in faults[:40])
                   + (f" (and {len(faults) - 40} more)" if len(faults) > 40 else "") + "."]
     return lines
+
+
+def _oracle_start(oracles) -> str:
+    """The oracles' start time(s) in seconds, as text (``"60"``, or ``"0/60"`` when mixed)."""
+    return "/".join(f"{t:g}" for t in sorted({float(o.get("start_time_s", 0.0)) for o in oracles}))
 
 
 def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
@@ -358,6 +372,7 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
         f"{config['safe_distance_nm']} nm (+{config['safe_distance_margin_nm']} nm margin on predicted "
         f"CPAs), T_s {config['safe_time_min']} min, t_s {config['decision_period_s']} s, decision horizon "
         f"{config['decision_horizon_min']} min, G's hedge at level 1 `{config.get('hedge', 'game')}`, fallback (b) `{config.get('fallback', 'game')}`, "
+        f"horizon scope `{config.get('horizon_scope', 'pair')}`, "
         f"seeds {', '.join(map(str, config.get('seeds', [1])))}. A collision is a closest approach below 0.1 nm; a "
         "D_s violation a target passed closer than D_s. Final deviation is the own ship's cross-track "
         "distance from its initial course line at the end. The ships keep their speed (the "
@@ -375,9 +390,10 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
     if oracle_rows:
         lines += ["", "## The oracle: the controller's fault or the action space's", "",
                   "For each situation (clear start) the oracle runs every constant own alteration of "
-                  f"strategy set {config['strategy_set']} from t = 0, with perfect information, against the targets "
-                  "as they actually move (their behaviour components react to it), and keeps the "
-                  "largest smallest distance (`navgame.orchestration.studies.oracle`). A violation in "
+                  f"strategy set {config['strategy_set']} from t = {_oracle_start(oracles)} s, with perfect "
+                  "information, against the targets as they actually move (their behaviour components "
+                  "react to it), and keeps the largest smallest distance, a closest approach still to "
+                  "come at the end of the run included (`navgame.orchestration.studies.oracle`). A violation in "
                   "a situation the oracle keeps clear of D_s is the controller's fault; one it "
                   "cannot is the action space's (constant alterations only: a smarter sequence might "
                   "still do better, so this counts the action space's share generously).", ""]

@@ -16,7 +16,7 @@ from typing import Annotated, Literal, Optional
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from navgame.models.behaviour import BEHAVIOURS
-from navgame.models.game import ALGORITHMS, FALLBACKS, HEDGES, SELECTIONS
+from navgame.models.game import ALGORITHMS, FALLBACKS, HEDGES, HORIZON_SCOPES, SELECTIONS
 from navgame.models.kinematics import position_from_range_bearing
 from navgame.models.strategies import MAX_STEPS, STRATEGY_SETS
 from navgame.models.units import deg_to_rad, nm_to_m
@@ -158,6 +158,9 @@ class Control(_Strict):
     #: G at level 1, safe against course keeping only: "robust" (default), "game" (the article
     #: read literally) or "course-keeping" (NG's choice)
     hedge: Literal[HEDGES] = "robust"
+    #: what the decision horizon applies to: "target" (default; every approach to a target some
+    #: own strategy meets within the horizon constrains) or "pair" (only pairs within it)
+    horizon_scope: Literal[HORIZON_SCOPES] = "target"
     safe_distance_nm: Annotated[float, Field(gt=0.0, le=20.0)] = 1.0
     safe_distance_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.0
     safe_time_min: Annotated[float, Field(gt=0.0, le=240.0)] = 6.0

@@ -107,6 +107,7 @@ def controller_parameters(scenario: Scenario) -> dict:
         "selection": flat_code("selection", c.selection),
         "fallback": flat_code("fallback", c.fallback),
         "hedge": flat_code("hedge", c.hedge),
+        "horizon_scope": flat_code("horizon_scope", c.horizon_scope),
         "own_max_alteration": own_max,
         "own_alteration_step": own_step,
         "target_max_alteration": target_max,

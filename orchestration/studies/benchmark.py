@@ -24,6 +24,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
+import math
 import os
 import socket
 import time
@@ -34,7 +35,7 @@ import numpy as np
 
 from navgame.models.behaviour import BEHAVIOURS
 from navgame.models.compliance import assess_colregs, path_length, time_lost
-from navgame.models.game import FALLBACKS, HEDGES
+from navgame.models.game import FALLBACKS, HEDGES, HORIZON_SCOPES
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
 
 from ..errors import InvalidInputError
@@ -58,6 +59,8 @@ RUN_MODULES = store.RUN_MODULES + ("navgame.orchestration.studies.benchmark",
 #: A closest approach below this is a collision (the issue's definition).
 COLLISION_DISTANCE_NM = 0.1
 ALGORITHMS = ("G", "NG")
+#: Target behaviours whose motion depends on the run's seed (their oracle is run per seed).
+SEEDED_BEHAVIOURS = ("random",)
 ENGINES = ("inprocess", "fmu")
 
 
@@ -75,11 +78,15 @@ class BenchmarkConfig:
     decision_horizon_min: float = 20.0
     fallback: str = "time-ordered"
     hedge: str = "robust"
+    horizon_scope: str = "target"
     #: base seeds: every situation runs once per seed (ARPA noise and random targets differ)
     seeds: tuple[int, ...] = (1,)
     #: behaviours whose situations get the oracle (:mod:`.oracle`): the best any constant own
     #: alteration achieves against the targets as they actually move
     oracle_behaviours: tuple[str, ...] = ("keep-course", "colregs")
+    #: when the oracle's own ship may first alter (s); None: at ``decision_period_s``, the game
+    #: controller's first decision with tracks (its decision at t = 0 has none yet)
+    oracle_start_s: float | None = None
     engine: str = "inprocess"
     retries: int = DEFAULT_RETRIES
 
@@ -98,6 +105,9 @@ class BenchmarkConfig:
             raise InvalidInputError(f"--fallback {self.fallback}: must be one of {', '.join(FALLBACKS)}")
         if self.hedge not in HEDGES:
             raise InvalidInputError(f"--hedge {self.hedge}: must be one of {', '.join(HEDGES)}")
+        if self.horizon_scope not in HORIZON_SCOPES:
+            raise InvalidInputError(f"--horizon-scope {self.horizon_scope}: must be one of "
+                                    f"{', '.join(HORIZON_SCOPES)}")
         if self.engine not in ENGINES:
             raise InvalidInputError(f"--engine {self.engine}: must be one of {', '.join(ENGINES)}")
         bad = [seed for seed in self.seeds if not 0 <= seed < SEED_LIMIT]
@@ -106,6 +116,15 @@ class BenchmarkConfig:
                                     "whole numbers in [0, 2^31)")
         if self.retries < 0:
             raise InvalidInputError(f"--retries {self.retries}: must be >= 0")
+        if self.oracle_start_s is not None and not (math.isfinite(self.oracle_start_s)
+                                                    and self.oracle_start_s >= 0.0):
+            raise InvalidInputError(f"--oracle-start {self.oracle_start_s}: must be a finite time >= 0 s")
+
+    @property
+    def oracle_start_time(self) -> float:
+        """When the oracle's own ship may first alter (s): :attr:`oracle_start_s`, by default the
+        decision period (the controller's first decision that has tracks)."""
+        return self.decision_period_s if self.oracle_start_s is None else float(self.oracle_start_s)
 
     def control_table(self, algorithm: str) -> dict:
         return {"algorithm": algorithm, "strategy_set": self.strategy_set,
@@ -113,7 +132,7 @@ class BenchmarkConfig:
                 "safe_distance_margin_nm": self.safe_distance_margin_nm,
                 "safe_time_min": self.safe_time_min, "decision_period_s": self.decision_period_s,
                 "decision_horizon_min": self.decision_horizon_min, "fallback": self.fallback,
-                "hedge": self.hedge}
+                "hedge": self.hedge, "horizon_scope": self.horizon_scope}
 
 
 @dataclass(frozen=True)
@@ -238,28 +257,38 @@ def run_fingerprint(spec: BenchmarkRun, engine: str, code: str) -> str:
 
 @dataclass(frozen=True)
 class OracleRun:
-    """The oracle of one situation under one target behaviour (its first seed's scenario)."""
+    """The oracle of one situation under one target behaviour: for random targets one per seed
+    (the seed draws their alterations), for the others the first seed's scenario (their motion
+    does not depend on the seed when the oracle has no tracker)."""
 
     run_id: str
     situation: str
     behaviour: str
     scenario: dict = field(hash=False, compare=False)
+    seed: int | None = None
 
 
 def oracle_specs(situations, config: BenchmarkConfig) -> list[OracleRun]:
-    """One oracle per (situation, behaviour of :attr:`BenchmarkConfig.oracle_behaviours`)."""
-    return [OracleRun(oracle_run_id(situation.name, behaviour), situation.name, behaviour,
-                      benchmark_scenario(situation.data, config, "G", behaviour, situation.name,
-                                         config.seeds[0]))
-            for situation in situations for behaviour in config.behaviours
-            if behaviour in config.oracle_behaviours]
+    """One oracle per (situation, behaviour of :attr:`BenchmarkConfig.oracle_behaviours`), and
+    per seed for ``random`` targets."""
+    specs = []
+    for situation in situations:
+        for behaviour in config.behaviours:
+            if behaviour not in config.oracle_behaviours:
+                continue
+            for seed in (config.seeds if behaviour in SEEDED_BEHAVIOURS else (None,)):
+                scenario = benchmark_scenario(situation.data, config, "G", behaviour, situation.name,
+                                              config.seeds[0] if seed is None else seed)
+                specs.append(OracleRun(oracle_run_id(situation.name, behaviour, seed), situation.name,
+                                       behaviour, scenario, seed))
+    return specs
 
 
 def execute_oracle(spec: OracleRun, runs_dir: str, fingerprint: str, strategy_set: str,
-                   safe_distance_nm: float) -> dict:
+                   safe_distance_nm: float, start_time_s: float) -> dict:
     """Task body: the oracle of one situation and behaviour, written as its own record."""
     record = {**oracle_record(spec.situation, spec.behaviour, spec.scenario, strategy_set,
-                              safe_distance_nm),
+                              safe_distance_nm, seed=spec.seed, start_time_s=start_time_s),
               "format": ORACLE_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint}
     store.write_run_file(Path(runs_dir), record)
     return record
@@ -273,14 +302,15 @@ def _run_oracles(situations, config: BenchmarkConfig, runs_dir: Path, report_onl
         return {}
     code = store.code_fingerprint(ORACLE_MODULES)
     expected = {s.run_id: hashlib.sha256(json.dumps(
-        {"format": ORACLE_FORMAT, "scenario": s.scenario, "code": code}, sort_keys=True).encode()).hexdigest()[:16]
+        {"format": ORACLE_FORMAT, "scenario": s.scenario, "code": code,
+         "start_time_s": config.oracle_start_time}, sort_keys=True).encode()).hexdigest()[:16]
         for s in specs}
     records = store.read_runs(runs_dir, ORACLE_FORMAT, expected,
                               fingerprint=None if report_only else expected)
     pending = [] if report_only else [s for s in specs if s.run_id not in records]
     tasks = [Task(f"navgame-oracle-{expected[s.run_id]}-{s.run_id}", execute_oracle,
                   (s, str(runs_dir.resolve()), expected[s.run_id], config.strategy_set,
-                   config.safe_distance_nm)) for s in pending]
+                   config.safe_distance_nm, config.oracle_start_time)) for s in pending]
     run_sweep_tasks(tasks, {t.key: s.run_id for t, s in zip(tasks, pending)}, runs_dir,
                     scheduler=scheduler, workers=workers, retries=config.retries, records=records,
                     failures=failures, engine="inprocess",

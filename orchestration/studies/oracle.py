@@ -56,7 +56,7 @@ from typing import Sequence
 
 import numpy as np
 
-from navgame.models.metrics import closest_approaches
+from navgame.models.metrics import closest_approaches_held
 from navgame.models.strategies import StrategySet, strategy_set
 from navgame.models.units import m_to_nm, nm_to_m
 
@@ -208,8 +208,8 @@ def oracle_distance(scenario_data: dict, strategies: StrategySet, *, start_time_
                                   f"{recording.error or 'incomplete'}")
         tn = np.column_stack([recording.column(f"{n}.north") for n in names])
         te = np.column_stack([recording.column(f"{n}.east") for n in names])
-        mins, _ = closest_approaches(recording.column(f"{OWN}.north"), recording.column(f"{OWN}.east"),
-                                     tn, te)
+        mins = closest_approaches_held(recording.times, recording.column(f"{OWN}.north"),
+                                       recording.column(f"{OWN}.east"), tn, te)
         by_target.append(tuple(float(m) for m in mins))
         overall.append(min(by_target[-1]))
     return OracleResult(alterations, tuple(overall), tuple(by_target), tuple(names), float(start_time_s))

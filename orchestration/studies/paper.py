@@ -31,7 +31,7 @@ __all__ = ["ARTICLE_CONTROL", "RESULT_COLUMNS", "RULES", "VARIANT_NAMES", "VARIA
 #: solution also when no strategy is acceptable against every target manoeuvre: fallback levels
 #: 1 and 2), selected by these [control] keys. docs/safe_game_control.md says why they differ.
 RULES = ("navgame", "article")
-ARTICLE_CONTROL = {"hedge": "game", "fallback": "game"}
+ARTICLE_CONTROL = {"hedge": "game", "fallback": "game", "horizon_scope": "pair"}
 #: (algorithm, selection, rule) of each run per strategy set
 VARIANTS = (("NG", "min-deviation", "navgame"), ("G", "min-deviation", "navgame"),
             ("G", "min-risk", "navgame"), ("G", "min-deviation", "article"),

@@ -119,3 +119,32 @@ def test_colregs_target_reacts_to_the_own_ships_alteration():
     assert plain.column("t_behaviour.decision_count")[-1] > 0
     for name in ("own", "t"):
         assert np.array_equal(tracks["colregs"][0][name], _tracks(plain)[name]), name
+
+
+def test_an_approach_postponed_past_the_stop_time_still_counts():
+    # crossing from port, the target 1.3 x faster on a course 75 deg to starboard: a 60-deg
+    # alteration runs alongside it and meets it at about 0.5 nm some 60 min on, after the 50-min
+    # run has stopped. Within the run the two stay over 1.2 nm apart; held, they do not.
+    data = _situation(13.0, 16.9, 75.0, 1200.0, stop_s=3000.0)
+    run = _run(data, "keep-course")
+    alterations = (0.0, math.radians(60.0))
+    recording = run_system(oracle_systems(run, alterations)[1], "inprocess", None, 20)
+    within = np.hypot(recording.column("t.north") - recording.column("own.north"),
+                      recording.column("t.east") - recording.column("own.east")).min()
+    assert m_to_nm(within) > 1.2
+    result = oracle_distance(run, oracle_strategies((60, 60, 60, 60)))
+    assert result.alterations == alterations
+    assert 0.3 < m_to_nm(result.min_distances[1]) < 0.7 and not result.keeps_clear(D_S)
+
+
+def test_random_targets_get_an_oracle_per_seed():
+    from navgame.orchestration.studies.benchmark import oracle_specs
+    from navgame.orchestration.studies.encounters import reduced_set
+    situation = reduced_set()[0]
+    specs = oracle_specs([situation], BenchmarkConfig(seeds=(1, 2), behaviours=("keep-course", "random"),
+                                                      oracle_behaviours=("keep-course", "random")))
+    assert [(s.run_id, s.seed) for s in specs] == [
+        (f"{situation.name}__oracle__keep-course", None),
+        (f"{situation.name}__oracle__random__s1", 1), (f"{situation.name}__oracle__random__s2", 2)]
+    seeds = [s.scenario["simulation"]["seed"] for s in specs]
+    assert seeds[0] == seeds[1] != seeds[2]                      # the seed's own random draws

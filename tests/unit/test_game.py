@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from navgame.models.game import (CHOICES, FLAT_CODES, FLAT_REAL_PARAMETERS, ControllerParameters,
-                                 GameController, acceptable_strategies, decide, dominated_columns,
+                                 GameController, acceptable_strategies, constraining_pairs, decide,
+                                 dominated_columns,
                                  first_conflict_times, pure_strategy, solve_matrix_game,
                                  solve_pure_minimax)
 from navgame.models.risk import RiskWeights, TrackedSituation, risk_matrix
@@ -482,13 +483,44 @@ def test_robust_hedge_takes_the_largest_worst_case_distance_of_the_safe_strategi
     assert (robust.fallback_level, robust.chosen_by) == (1, "robust")
     m = risk_matrix(sit, params.strategies, 0.0, params.safe_distance, params.safe_time)
     keeping = acceptable_strategies(m, DS, params.decision_horizon, True)
-    constraining = (m.tcpa >= 0.0) & (m.tcpa <= params.decision_horizon)
+    constraining = constraining_pairs(m.tcpa, params.decision_horizon)
     worst = np.where(constraining, m.dcpa, np.inf).min(axis=(1, 2))
     assert keeping[robust.strategy_index]
     assert worst[robust.strategy_index] == pytest.approx(worst[keeping].max(), abs=1.0)
     others = {h: decide(sit, _params(algorithm="G", hedge=h)) for h in ("game", "course-keeping")}
     assert others["course-keeping"].strategy_index == int(np.flatnonzero(keeping)[0])
     assert all(worst[robust.strategy_index] >= worst[d.strategy_index] for d in others.values())
+
+
+def _crossing_from_port(tcpa_s: float):
+    """Own ship on 000 at 13 kn; a target 1.3 x faster on 075 meeting it at CPA 0 after ``tcpa_s``
+    (the benchmark's crossing_stand_on_x075_k13_t20 a minute in, turned to 000)."""
+    own_v = np.array([knots_to_mps(13.0), 0.0])
+    target_v = knots_to_mps(16.9) * np.array([math.cos(math.radians(75.0)), math.sin(math.radians(75.0))])
+    north, east = -(target_v - own_v) * tcpa_s
+    return TrackedSituation(0.0, 0.0, knots_to_mps(13.0), 0.0, np.array([north]), np.array([east]),
+                            np.array([knots_to_mps(16.9)]), np.array([math.radians(75.0)]))
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_an_alteration_that_only_postpones_a_close_approach_is_not_acceptable(algorithm):
+    # The route meets the target in 19 min (inside the 20-min horizon). A small starboard
+    # alteration slows the closing until its TCPA is past the horizon, DCPA still far below D_s:
+    # with horizon_scope "pair" that counts as acceptable (and the own ship creeps 5 deg a
+    # minute into the encounter); with "target" (default) it does not, and the own ship takes
+    # the alteration that passes furthest.
+    sit, strategies = _crossing_from_port(19 * 60.0), strategy_set("E")
+    horizon = 20 * 60.0
+    pair = decide(sit, ControllerParameters(algorithm=algorithm, horizon_scope="pair", strategies=strategies))
+    chosen = pair.strategy_index
+    assert pair.fallback_level == 0 and 0 < chosen
+    assert pair.predicted_dcpa[0] < 0.5 * DS and pair.predicted_tcpa[0] > horizon
+    target = decide(sit, ControllerParameters(algorithm=algorithm, strategies=strategies))
+    m = risk_matrix(sit, strategies, 0.0, DS, 360.0)
+    keeping = m.dcpa[:, 0, m.course_keeping_index]
+    assert target.fallback_level == 2 and target.chosen_by == "max-dcpa"
+    assert target.predicted_dcpa[0] == pytest.approx(keeping.max(), abs=1.0)
+    assert target.predicted_dcpa[0] > max(0.7 * DS, 1.5 * pair.predicted_dcpa[0])
 
 
 def test_a_decision_reports_what_the_log_needs():
