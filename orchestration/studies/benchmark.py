@@ -332,7 +332,7 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
         raise InvalidInputError("the benchmark has no situations to run")
     specs = run_specs(situations, config)
     out = Path(out)
-    store.open_sweep_dir(out, "benchmark.json", "benchmark")
+    store.open_sweep_dir(out, "benchmark.json", "benchmark", RUN_FORMAT)
     code = store.code_fingerprint(RUN_MODULES)
     expected = {s.run_id: run_fingerprint(s, config.engine, code) for s in specs}
     runs_dir = out / "runs"

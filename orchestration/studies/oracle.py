@@ -12,7 +12,11 @@ dynamics and autopilot, so the turn takes time), the targets keeping the behavio
 at the same times, and a ``colregs`` or ``adversarial`` target reacts to the own ship's actual
 motion). No tracker and no controller: behaviours read the own ship's true motion directly, as
 in the run. The oracle distance is the largest, over ``a``, of the smallest own--target distance
-of the run (t = 0 included, like the benchmark's ``min_distance_nm``).
+of the run (t = 0 included, like the benchmark's ``min_distance_nm``) or of the closest
+approach still to come when the run stops, every ship holding its last motion
+(:func:`navgame.models.metrics.closest_approaches_held`): a constant alteration is held for
+ever, so one that only postpones an approach past the stop time does not clear it (measured:
+crossing_stand_on_x075_k13_t20, 60 deg, 1.30 nm within the run, 0.50 nm held).
 
 Reading it: a violation in a situation whose oracle distance is at least D_s is the controller's
 fault; one whose oracle distance is below D_s is the action space's -- **as far as constant
@@ -26,8 +30,9 @@ constant family's 13), far beyond a budget of 3 times; branching the runs at the
 
 Other limits: the oracle's own ship may act from ``start_time_s`` (default 0), while the game
 controller sees its first tracks at its second decision (t = t_s, docs/architecture.md §4,
-*Multi-stage control*); pass ``start_time_s = t_s`` for an oracle with the controller's reaction
-time. A constant alteration is held to the end of the run (it never returns to the reference
+*Multi-stage control*); the benchmark passes ``start_time_s = t_s``, the controller's reaction
+time (``--oracle-start`` changes it; at 0 s overtaken_x010_k14_t12 is kept clear at 1.08 nm,
+from 60 s at best 0.98 nm). A constant alteration is held to the end of the run (it never returns to the reference
 course), which may bring the own ship near a target it would otherwise have passed far off.
 
 :func:`oracle_distance` is the computation, :func:`oracle_record` its Dask-ready task form (one

@@ -144,7 +144,7 @@ def run_seeds(out: str | Path, config: SeedsConfig | None = None, *, scenario_pa
     scenario_path = Path(scenario_path or packaged_scenario("lisowski2023_table1.toml"))
     runs = seed_runs(scenario_path, config)
     out = Path(out)
-    store.open_sweep_dir(out, "seeds.json", "seed sweep")
+    store.open_sweep_dir(out, "seeds.json", "seed sweep", RUN_FORMAT)
     code = store.code_fingerprint(RUN_MODULES)
     expected = {r.run_id: run_fingerprint(r, config.engine, code) for r in runs}
     runs_dir = out / "runs"
