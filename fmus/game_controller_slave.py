@@ -21,7 +21,7 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   solution, 1 = robust, 2 = course-keeping), ``horizon_scope`` (Integer: what the decision
   horizon applies to, 0 = pair, 1 = target), the strategy progressions, D_s,
   T_s, the weights of eq. (6), ``decision_period``, ``decision_horizon``, ``reference_course``
-  and ``advance_time``.
+  ``advance_time`` and ``hysteresis``.
 * outputs ``course_order``, ``course_alteration`` (rad), ``game_value``, ``max_risk``,
   ``most_dangerous_target`` (Integer: slot number 1 … N, 0 = none), ``acceptable`` (Boolean),
   ``fallback_level`` (Integer: 0 acceptable strategy found, 1 fallback (a), 2 fallback (b)),
@@ -64,10 +64,13 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
     ("reference_course", 0.0,
      "course to keep when nothing threatens; alterations are relative to it"),
     ("advance_time", 0.0, "own ship keeps its present course this long before the new one (s)"),
+    ("hysteresis", nm_to_m(0.1), "at fallback levels 1 and 2 the order in force is kept while still "
+                                 "a candidate and within this of the best distance score (m; 0 off)"),
 )
 PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time": "s",
                    "decision_period": "s",
                    "decision_horizon": "s", "advance_time": "s", "reference_course": "rad",
+                   "hysteresis": "m",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),

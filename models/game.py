@@ -104,7 +104,7 @@ FALLBACKS = ("game", "max-dcpa", "latest-conflict", "time-ordered")
 HORIZON_SCOPES = ("pair", "target")
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
-           "latest-conflict")
+           "latest-conflict", "held")
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
@@ -476,6 +476,10 @@ class ControllerParameters:
     advance_time
         Own ship keeps its present course this long (s, default 0) before the evaluated new
         course (:func:`navgame.models.risk.risk_matrix`).
+    hysteresis
+        At fallback levels 1 and 2 the order in force is kept while it is still a candidate and
+        its distance score is within this (m, default 0.1 nm) of the best (:func:`_held`,
+        ``chosen_by = "held"``); 0 turns it off.
     """
 
     algorithm: str = "G"
@@ -492,6 +496,7 @@ class ControllerParameters:
     decision_horizon: float = minutes_to_s(20.0)
     reference_course: float = 0.0
     advance_time: float = 0.0
+    hysteresis: float = nm_to_m(0.1)
 
     def __post_init__(self):
         if self.algorithm not in ALGORITHMS:
@@ -514,6 +519,8 @@ class ControllerParameters:
             raise ValueError(f"safe_distance_margin = {self.safe_distance_margin!r} must be finite and >= 0")
         if not (math.isfinite(self.advance_time) and self.advance_time >= 0.0):
             raise ValueError(f"advance_time = {self.advance_time!r} must be finite and >= 0")
+        if not (math.isfinite(self.hysteresis) and self.hysteresis >= 0.0):
+            raise ValueError(f"hysteresis = {self.hysteresis!r} must be finite and >= 0")
 
     @property
     def course_keeping_only(self) -> bool:
@@ -546,7 +553,8 @@ class ControllerParameters:
             safe_time=real["safe_time"],
             weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
             decision_period=real["decision_period"], decision_horizon=real["decision_horizon"],
-            reference_course=real["reference_course"], advance_time=real["advance_time"])
+            reference_course=real["reference_course"], advance_time=real["advance_time"],
+            hysteresis=real["hysteresis"])
 
 
 #: The flat form's integer parameters: name -> the choices its code indexes.
@@ -557,7 +565,7 @@ FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max
                         "target_alteration_step", "safe_distance", "safe_distance_margin",
                         "safe_time", "weight_distance", "weight_time", "weight_range",
                         "decision_period", "decision_horizon", "reference_course",
-                        "advance_time")
+                        "advance_time", "hysteresis")
 
 
 def flat_code(name: str, choice: str) -> int:
@@ -637,6 +645,25 @@ def _no_threat_decision(params: ControllerParameters) -> Decision:
                     candidates=np.ones(own_count, dtype=bool))
 
 
+def _held(matrix: RiskMatrix, params: ControllerParameters, chosen: int, chosen_by: str,
+          previous: int | None, candidates: np.ndarray) -> tuple[int, str]:
+    """Hysteresis at the fallback levels: keep the previous order instead of ``chosen`` while it
+    is still a candidate and its distance score is within ``params.hysteresis`` of the chosen
+    one's (the score the rule maximised: the smallest DCPA over every target strategy for the
+    robust hedge, over course keeping for max-dcpa). Other rules are returned unchanged."""
+    if previous is None or previous == chosen or params.hysteresis <= 0.0 or not candidates[previous] \
+            or chosen_by not in ("robust", "max-dcpa"):
+        return chosen, chosen_by
+    if chosen_by == "robust":
+        worst = _worst_dcpa(matrix.dcpa, matrix.tcpa, params.decision_horizon, params.horizon_scope)
+    else:
+        worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
+                            params.decision_horizon, params.horizon_scope)
+    if worst[previous] >= worst[chosen] - params.hysteresis:
+        return int(previous), "held"
+    return chosen, chosen_by
+
+
 def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: int, rows: np.ndarray,
                      own: np.ndarray, candidates: np.ndarray) -> tuple[int, str]:
     """The row the decision rule takes, and what took it (module docstring)."""
@@ -663,8 +690,9 @@ def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: in
     return pure_strategy(own, candidates), "game"
 
 
-def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
-    """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4)."""
+def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None = None) -> Decision:
+    """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4); ``previous`` is
+    the row of the order in force (for the hysteresis of the fallback levels), None at the first."""
     keeping_only = params.course_keeping_only
     ds, margin, horizon = params.safe_distance, params.safe_distance_margin, params.decision_horizon
     scope = params.horizon_scope
@@ -679,6 +707,8 @@ def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
     own = np.zeros(game.shape[0])
     own[rows] = solution.row_strategy
     chosen, chosen_by = _chosen_strategy(matrix, params, level, rows, own, candidates)
+    if level > 0:
+        chosen, chosen_by = _held(matrix, params, chosen, chosen_by, previous, candidates)
     column = int(np.argmax(game[chosen]))
     alteration = float(matrix.own_alterations[chosen])
     j0 = matrix.course_keeping_index
@@ -699,18 +729,20 @@ def choose(matrix: RiskMatrix, params: ControllerParameters) -> Decision:
                     chosen_by=chosen_by)
 
 
-def decide(situation: TrackedSituation, params: ControllerParameters) -> Decision:
+def decide(situation: TrackedSituation, params: ControllerParameters,
+           previous: int | None = None) -> Decision:
     """One decision of game (G) or non-game (NG) control from the tracked situation.
 
     Builds the risk matrix (eq. 6), the acceptable set, solves the game (eq. 7; eq. 8 for NG)
-    and applies the selection rule; see the module docstring.
+    and applies the selection rule; see the module docstring. ``previous``: the strategy row of
+    the order in force, for the hysteresis of the fallback levels (None: no hysteresis).
     """
     if situation.target_count == 0:
         return _no_threat_decision(params)
     matrix = risk_matrix(situation, params.strategies, params.reference_course,
                          params.safe_distance, params.safe_time, params.weights,
                          params.advance_time)
-    return choose(matrix, params)
+    return choose(matrix, params, previous)
 
 
 # -- multi-stage controller ----------------------------------------------------------------------
@@ -753,7 +785,9 @@ class GameController:
             return None
         if self.anchor_time is None:
             self.anchor_time = float(time)
-        self.last_decision = decide(situation, self.params)
+        held = self.last_decision is not None and self.last_decision.chosen_by != "no-threat"
+        previous = self.last_decision.strategy_index if held else None
+        self.last_decision = decide(situation, self.params, previous)
         self.decision_count += 1
         period = self.params.decision_period
         periods_done = math.floor((time - self.anchor_time) / period + GRID_TOLERANCE)

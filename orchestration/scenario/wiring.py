@@ -122,6 +122,7 @@ def controller_parameters(scenario: Scenario) -> dict:
         "decision_horizon": minutes_to_s(c.decision_horizon_min),
         "reference_course": deg_to_rad(scenario.own_ship.course_deg),
         "advance_time": c.advance_time_s,
+        "hysteresis": nm_to_m(c.hysteresis_nm),
     }
 
 
