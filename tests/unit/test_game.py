@@ -576,3 +576,48 @@ def test_time_ordered_takes_latest_conflict_where_it_clears_the_imminent_target(
     assert ordered.chosen_by == "latest-conflict" and ordered.strategy_index == latest.strategy_index
     target4 = list(TABLE1_SEED2_T600[1]).index(4)
     assert ordered.predicted_dcpa[target4] >= DS
+
+
+def test_hysteresis_keeps_the_order_in_force_while_it_is_nearly_as_good():
+    # head-on at 3 nm, set D: G is at level 1 (robust); another strategy safe against course
+    # keeping, held from the previous decision, is kept exactly when its worst-case DCPA is within
+    # the hysteresis of the robust strategy's
+    sit = _situation([(12, 180, 3.0, 0)])
+    base = _params(algorithm="G", hysteresis=0.0)
+    robust = decide(sit, base)
+    assert (robust.fallback_level, robust.chosen_by) == (1, "robust")
+    m = risk_matrix(sit, base.strategies, 0.0, base.safe_distance, base.safe_time)
+    worst = np.where(constraining_pairs(m.tcpa, base.decision_horizon), m.dcpa, np.inf).min(axis=(1, 2))
+    others = [i for i in np.flatnonzero(robust.candidates) if worst[i] < worst[robust.strategy_index] - 2.0]
+    assert others, "the situation must offer a worse candidate to hold"
+    previous = others[0]
+    gap = worst[robust.strategy_index] - worst[previous]
+    held = decide(sit, _params(algorithm="G", hysteresis=gap + 1.0), previous=previous)
+    assert (held.strategy_index, held.chosen_by, held.fallback_level) == (previous, "held", 1)
+    moved = decide(sit, _params(algorithm="G", hysteresis=gap - 1.0), previous=previous)
+    assert (moved.strategy_index, moved.chosen_by) == (robust.strategy_index, "robust")
+    assert decide(sit, _params(algorithm="G", hysteresis=0.0), previous=previous).chosen_by == "robust"
+    # a previous order that is no longer safe against course keeping is never held
+    unsafe = int(np.flatnonzero(~robust.candidates)[0])
+    assert decide(sit, _params(algorithm="G", hysteresis=1e6), previous=unsafe).strategy_index == robust.strategy_index
+    # level 0 takes the smallest acceptable alteration whatever was in force
+    far = _situation(HEAD_ON_6NM)
+    assert decide(far, _params(algorithm="NG", hysteresis=1e6), previous=3).chosen_by == "min-deviation"
+
+
+def test_the_controller_holds_from_its_own_previous_decision_only_after_a_threat(monkeypatch):
+    import navgame.models.game as game
+    seen, real = [], game.decide
+
+    def spy(situation, params, previous=None):
+        seen.append(previous)
+        return real(situation, params, previous)
+
+    monkeypatch.setattr(game, "decide", spy)
+    ctrl = GameController(_params(algorithm="G"))
+    ctrl.update(0.0, TrackedSituation(0.0, 0.0, 6.0, 0.0, [], [], [], []))     # no threat
+    first = ctrl.update(60.0, _situation([(12, 180, 3.0, 0)]))
+    ctrl.update(120.0, _situation([(12, 180, 2.9, 0)]))
+    assert seen == [None, None, first.strategy_index]   # nothing is held after "no-threat"
+    with pytest.raises(ValueError, match="hysteresis"):
+        ControllerParameters(hysteresis=-1.0)
