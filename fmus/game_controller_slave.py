@@ -64,8 +64,8 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
     ("reference_course", 0.0,
      "course to keep when nothing threatens; alterations are relative to it"),
     ("advance_time", 0.0, "own ship keeps its present course this long before the new one (s)"),
-    ("hysteresis", nm_to_m(0.1), "at fallback levels 1 and 2 the order in force is kept while still "
-                                 "a candidate and within this of the best distance score (m; 0 off)"),
+    ("hysteresis", 0.0, "at fallback levels 1 and 2 the order in force is kept while still "
+                        "a candidate and within this of the best distance score (m; 0, default: off)"),
 )
 PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time": "s",
                    "decision_period": "s",

@@ -55,7 +55,11 @@ What is taken at each level (``chosen_by``, :data:`CHOICES`):
   smallest DCPA over the constraining pairs (:func:`max_dcpa_strategy`); ``"latest-conflict"``
   the strategy whose first predicted violation of D_s is latest
   (:func:`latest_conflict_strategy`); ``"game"`` the game solution over all strategies (the
-  article read literally).
+  article read literally);
+* **hysteresis** (levels 1 and 2, parameter ``hysteresis``, default 0: off): where ``robust`` or
+  ``max-dcpa`` took a row, the order in force is kept instead (``"held"``) while it is still a
+  candidate and its smallest DCPA is within ``hysteresis`` of the chosen row's (:func:`_held`;
+  the previous decision's row, passed by :class:`GameController`, none after "no-threat").
 
 Why navgame's defaults depart from the article read literally (docs/safe_game_control.md, with
 the commands and the numbers): on Table 1 over 20 seeds the game solution at level 1 jumps
@@ -63,7 +67,9 @@ between 0 and 60 deg as the game's mixed strategy shifts, and the own ship, neve
 course long, ends at level 2 with no room; max-dcpa at level 2 weighs a conflict 28 min ahead
 like one 10 min ahead and turns onto the imminent one; latest-conflict at level 2 fixes that but
 holds courses onto crossing and overtaking targets it cannot clear (encounter benchmark);
-time-ordered takes latest-conflict's order only where it clears a conflict now. The
+time-ordered takes latest-conflict's order only where it clears a conflict now; with the
+horizon applied per pair an alteration that only postponed an approach past the horizon counted
+as safe, and the own ship crept into the encounter (:func:`constraining_pairs`). The
 game fallback also held courses onto course-keeping targets there (BENCHMARK.md). G's level-0
 and level-1 candidates are all acceptable against course-keeping targets and G reaches level 2
 only when no strategy is, so in the predicted picture of one
@@ -478,8 +484,9 @@ class ControllerParameters:
         course (:func:`navgame.models.risk.risk_matrix`).
     hysteresis
         At fallback levels 1 and 2 the order in force is kept while it is still a candidate and
-        its distance score is within this (m, default 0.1 nm) of the best (:func:`_held`,
-        ``chosen_by = "held"``); 0 turns it off.
+        its distance score is within this (m) of the best (:func:`_held`, ``chosen_by =
+        "held"``). Default 0, off: at 0.1 nm it fixed one COLREG run of the encounter benchmark
+        and let an adversarial target collide in four more (docs/safe_game_control.md).
     """
 
     algorithm: str = "G"
@@ -496,7 +503,7 @@ class ControllerParameters:
     decision_horizon: float = minutes_to_s(20.0)
     reference_course: float = 0.0
     advance_time: float = 0.0
-    hysteresis: float = nm_to_m(0.1)
+    hysteresis: float = 0.0
 
     def __post_init__(self):
         if self.algorithm not in ALGORITHMS:

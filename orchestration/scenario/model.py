@@ -168,8 +168,8 @@ class Control(_Strict):
     decision_horizon_min: Annotated[float, Field(gt=0.0, le=600.0)] = 20.0
     advance_time_s: Annotated[float, Field(ge=0.0, le=600.0)] = 0.0
     #: at fallback levels 1 and 2, keep the order in force while it is still a candidate and
-    #: its distance score is within this of the best (0: off)
-    hysteresis_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
+    #: its distance score is within this of the best (0, default: off; docs/safe_game_control.md)
+    hysteresis_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.0
     weights: Weights = Field(default_factory=Weights)
 
     @model_validator(mode="after")
