@@ -168,7 +168,7 @@ def write_reproduction(out: Path, scenario_path, scenario: Scenario, rows: list[
     for selection in ("min-deviation", "min-risk"):
         if any(r.get("rule") == "article" and r["selection"] == selection for r in rows):
             lines += ["", f"### Same, G with `{selection}` under the article's rule read literally "
-                      "(`hedge = \"game\"`, `fallback = \"game\"`)", "",
+                      "(`hedge = \"game\"`, `fallback = \"game\"`, `horizon_scope = \"pair\"`)", "",
                       "| claim (§4.1) | measured | verdict |", "|---|---|---|"]
             lines += [f"| {x['claim']} | {x['measured']} | {x['verdict']} |"
                       for x in claims(rows, selection, "article")]

@@ -29,7 +29,8 @@ __all__ = ["ARTICLE_CONTROL", "RESULT_COLUMNS", "RULES", "VARIANT_NAMES", "VARIA
 
 #: The decision rules compared: navgame's defaults, and the article read literally (the game
 #: solution also when no strategy is acceptable against every target manoeuvre: fallback levels
-#: 1 and 2), selected by these [control] keys. docs/safe_game_control.md says why they differ.
+#: 1 and 2; the decision horizon per strategy-target pair, as before navgame applied it per
+#: target), selected by these [control] keys. docs/safe_game_control.md says why they differ.
 RULES = ("navgame", "article")
 ARTICLE_CONTROL = {"hedge": "game", "fallback": "game", "horizon_scope": "pair"}
 #: (algorithm, selection, rule) of each run per strategy set
