@@ -84,8 +84,8 @@ INTEGER_PARAMETERS = (
                  "1 = robust (largest smallest DCPA over every target strategy, default), "
                  "2 = course-keeping (smallest such alteration, NG's choice)"),
     ("horizon_scope", 1, "what decision_horizon applies to: 0 = pair (only strategy-target pairs "
-                         "with TCPA within it constrain), 1 = target (every approach to a target "
-                         "some strategy meets within it constrains; default)"),
+                         "with TCPA within it constrain), 1 = target (also every approach to a "
+                         "target the route meets within it; default)"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),

@@ -23,12 +23,12 @@ the own optimal strategies, and the dual gives them probability 0 (see
 with no adversary left the own ship minimises the risk of its most dangerous target in pure
 strategies, ``Q^NG = min_i max_k r_k`` (eq. 8, :func:`solve_pure_minimax`).
 
-**Decision** (docs/architecture.md §4, steps 2–3). A column (a target, or a target strategy)
-is *in the horizon* when some own strategy meets it at ``0 <= TCPA <= decision_horizon``; then
-every pair (i, column) with ``TCPA >= 0`` *constrains* (``horizon_scope = "target"``, the
-default: an alteration that only postpones a close approach past the horizon is not safe;
-``"pair"``, the earlier rule, lets only pairs within the horizon constrain,
-:func:`constraining_pairs`). Own strategy i is *acceptable* when ``DCPA >= D_s`` for every
+**Decision** (docs/architecture.md §4, steps 2–3). A pair (i, column) *constrains* when
+``0 <= TCPA <= decision_horizon``, and, with ``horizon_scope = "target"`` (default), also when
+the route (row 0, no alteration) meets its column (a target, or a target strategy) ahead within
+the horizon, however late strategy i meets it: an alteration that only postpones a close
+approach past the horizon is not safe (:func:`constraining_pairs`; ``"pair"`` is the earlier
+rule without that part). Own strategy i is *acceptable* when ``DCPA >= D_s`` for every
 constraining pair of every assumed column. Candidate rows, in order of fallback:
 
 ====================  =======================================  =====================
@@ -105,8 +105,8 @@ HEDGES = ("game", "robust", "course-keeping")
 #: "game" the game solution over all strategies (eq. 7/8 read literally).
 FALLBACKS = ("game", "max-dcpa", "latest-conflict", "time-ordered")
 #: Which approaches the decision horizon lets constrain acceptability
-#: (:func:`constraining_pairs`): "target" (default) every approach to a target some own
-#: strategy meets within the horizon; "pair" only the (strategy, target) pairs within it.
+#: (:func:`constraining_pairs`): "target" (default) also every approach to a target that the
+#: route meets within the horizon; "pair" only the (strategy, target) pairs within it.
 HORIZON_SCOPES = ("pair", "target")
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
@@ -473,8 +473,8 @@ class ControllerParameters:
     decision_period
         The article's step time ``t_s`` (s, default 60): a new decision every period.
     decision_horizon
-        A target no own strategy meets within this (s, default 20 min) does not constrain
-        acceptability (:func:`constraining_pairs`).
+        A pair with TCPA beyond this (s, default 20 min) does not constrain acceptability, unless
+        the route meets its target within it (:func:`constraining_pairs`).
     horizon_scope
         ``"target"`` (default) or ``"pair"``: what the horizon applies to (:data:`HORIZON_SCOPES`).
     reference_course

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .kinematics import dcpa_tcpa
+
 
 def cross_track_deviation(north, east, north0: float, east0: float, course0: float):
     """Signed distance (m) from the line through ``(north0, east0)`` on ``course0`` (starboard +)."""
@@ -48,7 +50,6 @@ def closest_approaches_held(time, own_north, own_east, target_north, target_east
     >>> [round(float(d), 1) for d in closest_approaches(on, oe, tn, te)[0]]
     [1100.2]
     """
-    from .kinematics import dcpa_tcpa
     recorded, _ = closest_approaches(own_north, own_east, target_north, target_east)
     time, own_north, own_east = (np.asarray(a, float) for a in (time, own_north, own_east))
     target_north, target_east = np.asarray(target_north, float), np.asarray(target_east, float)

@@ -39,8 +39,8 @@ def register(subparsers) -> None:
                    help="what G orders when its strategies are safe against course-keeping targets "
                         "only: robust (default), the game solution, or course-keeping (NG's choice)")
     p.add_argument("--horizon-scope", choices=HORIZON_SCOPES, default="target",
-                   help="what the decision horizon applies to: target (default; every approach to a "
-                        "target some strategy meets within it constrains) or pair (only pairs within it)")
+                   help="what the decision horizon applies to: target (default; also every approach to "
+                        "a target the route meets within it constrains) or pair (only pairs within it)")
     p.add_argument("--seeds", type=comma_list, default=("1",),
                    help="comma-separated base seeds; every situation runs once per seed (ARPA noise "
                         "and random targets differ; default 1)")

@@ -158,8 +158,8 @@ class Control(_Strict):
     #: G at level 1, safe against course keeping only: "robust" (default), "game" (the article
     #: read literally) or "course-keeping" (NG's choice)
     hedge: Literal[HEDGES] = "robust"
-    #: what the decision horizon applies to: "target" (default; every approach to a target some
-    #: own strategy meets within the horizon constrains) or "pair" (only pairs within it)
+    #: what the decision horizon applies to: "target" (default; also every approach to a target
+    #: the route meets within the horizon constrains) or "pair" (only pairs within it)
     horizon_scope: Literal[HORIZON_SCOPES] = "target"
     safe_distance_nm: Annotated[float, Field(gt=0.0, le=20.0)] = 1.0
     safe_distance_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.0

@@ -108,19 +108,6 @@ def run_fingerprint(run_format: str, scenario: dict, engine: str, code: str) -> 
     return hashlib.sha256(f"{text}:{code}".encode()).hexdigest()[:16]
 
 
-def _holds_run_files(runs_dir: Path, run_format: str) -> bool:
-    """Whether ``runs_dir`` holds at least one run file of ``run_format`` (an interrupted sweep)."""
-    if not runs_dir.is_dir():
-        return False
-    for path in runs_dir.glob("*.json"):
-        try:
-            if json.loads(path.read_text()).get("format") == run_format:
-                return True
-        except (OSError, ValueError, AttributeError):
-            continue
-    return False
-
-
 def open_sweep_dir(out: Path, marker: str, what: str, run_format: str | None = None) -> None:
     """Check that ``out`` is new, empty or a sweep of this kind: it holds ``marker`` (the report
     of a finished sweep), or, given ``run_format``, its ``runs/`` holds a run file of that format
@@ -129,7 +116,7 @@ def open_sweep_dir(out: Path, marker: str, what: str, run_format: str | None = N
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out {out}: exists and is not a directory")
     if out.is_dir() and any(out.iterdir()) and not (out / marker).exists() \
-            and not (run_format and _holds_run_files(out / "runs", run_format)):
+            and not (run_format and read_runs(out / "runs", run_format)):
         raise InvalidInputError(f"--out {out}: exists and holds something other than a navgame "
                                 f"{what}; choose another directory")
 
