@@ -10,12 +10,14 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Iterator
 
 from .errors import InvalidInputError
 
 __all__ = ["RESULT_FILES", "atomic_write_bytes", "atomic_write_text", "copy_atomically",
-           "prepare_output_dir"]
+           "prepare_output_dir", "staged_directory"]
 
 #: The files of one run's result directory (``navgame run --out``).
 RESULT_FILES = ("summary.json", "timeseries.csv", "decisions.csv")
@@ -74,3 +76,64 @@ def copy_atomically(source: Path, target: Path) -> None:
     partial = target.with_name(f".{target.name}.{os.getpid()}.partial")
     shutil.copyfile(source, partial)
     os.replace(partial, target)
+
+
+@contextmanager
+def staged_directory(out: str | Path, last: tuple[str, ...] = (),
+                     replaces: tuple[str, ...] = ()) -> Iterator[Path]:
+    """Write a set of files that appears in ``out`` whole or not at all.
+
+    The block writes into the staging directory it is given; when it ends normally the files are
+    committed: a new ``out`` is the staging directory renamed (one ``rename``); into an existing
+    ``out`` each file is moved with ``os.replace`` (the files in ``last`` after the others, in that
+    order: the file that marks a finished write goes last), and the files in ``replaces`` that the block
+    did not write are removed (a stale figure of an earlier run must not sit beside new results).
+    The commit runs with SIGINT/SIGTERM held back (:func:`navgame.orchestration.signals.blocked_signals`).
+    When the block raises (a second signal cuts the write short, a full disk), the staging
+    directory and any parent it created are removed: ``out`` is as it was.
+    """
+    from .signals import blocked_signals
+    out = Path(out)
+    created: list[Path] = []
+    parent = out.parent
+    while not parent.exists():
+        created.append(parent)
+        parent = parent.parent
+    existing = out.is_dir()
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.staging-",
+                                        dir=out if existing else out.parent))
+    except BaseException:
+        _remove_empty(created)
+        raise
+    try:
+        yield staging
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes 0700; a result directory is ordinary
+        names = sorted(p.name for p in staging.iterdir())
+        ordered = [n for n in names if n not in last] + [n for n in last if n in names]
+        with blocked_signals():
+            if not existing:
+                staging.rename(out)
+                return
+            for name in ordered:
+                os.replace(staging / name, out / name)
+            for name in replaces:
+                if name not in names:
+                    (out / name).unlink(missing_ok=True)
+            staging.rmdir()
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        _remove_empty(created)
+        raise
+
+
+def _remove_empty(directories: list[Path]) -> None:
+    """Remove ``directories`` (innermost first) that are empty: parents a cut write created."""
+    for directory in directories:
+        try:
+            directory.rmdir()
+        except OSError:
+            return

@@ -1,4 +1,4 @@
 """``python -m navgame.orchestration.cli``: the ``navgame`` command."""
-from .main import run_cli
+from .entry import run
 
-run_cli()
+run()

@@ -2,7 +2,9 @@
 
 Exit status: 0 success; 2 invalid input (the message names what and where, nothing written);
 3 simulation failure (partial results marked ``complete: false``); 130/143 interrupted by
-SIGINT/SIGTERM (partial results written). docs/architecture.md §8 lists the commands.
+SIGINT/SIGTERM at any moment, with a line on stderr saying what was kept
+(:mod:`navgame.orchestration.signals`: nothing during start-up, partial results during a
+simulation, whole results after it). docs/architecture.md §8 lists the commands.
 """
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ import argparse
 import sys
 
 from ..errors import EXIT_INVALID_INPUT, InvalidInputError, NavgameError
+from ..signals import EXIT_STATUS, POLICY, Interrupted, blocked_signals
 from . import benchmark, build, experiment, interop, run, seeds, sensitivity, show, trafficgen_catalogue
 
 __all__ = ["build_parser", "main", "run_cli"]
@@ -32,19 +35,40 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run one command; the exit status says how it ended (module docstring)."""
+    POLICY.reset()
     try:
-        return args.handler(args)
-    except InvalidInputError as exc:
-        print(f"navgame: error: {exc}", file=sys.stderr)
-        return EXIT_INVALID_INPUT
-    except NavgameError as exc:
-        print(f"navgame: error: {exc}", file=sys.stderr)
+        POLICY.enter("start-up", "abort")
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        code = args.handler(args)
+    except Interrupted as exc:
+        POLICY.enter("exit", "defer")
+        print(f"navgame: {exc}", file=sys.stderr)
         return exc.exit_status
-    except KeyboardInterrupt:
-        print("navgame: interrupted", file=sys.stderr)
+    except InvalidInputError as exc:
+        POLICY.enter("exit", "defer")
+        print(f"navgame: error: {exc}", file=sys.stderr)
+        return _signal_status(EXIT_INVALID_INPUT)
+    except NavgameError as exc:
+        POLICY.enter("exit", "defer")
+        print(f"navgame: error: {exc}", file=sys.stderr)
+        return _signal_status(exc.exit_status)
+    except KeyboardInterrupt:  # SIGINT before the policy's handler was installed
+        print("navgame: interrupted by SIGINT during start-up; nothing written", file=sys.stderr)
         return 130
+    POLICY.enter("exit", "defer")
+    return _signal_status(code)
+
+
+def _signal_status(code) -> int:
+    """``code``, or the status of a signal that came while the command finished (it did
+    everything it had to: say so)."""
+    if POLICY.received is None:
+        return code
+    print(f"navgame: {POLICY.received} received during {POLICY.received_in}, after the command had "
+          f"done its work; nothing was skipped", file=sys.stderr)
+    return EXIT_STATUS.get(POLICY.received, 130)
 
 
 def run_cli() -> None:
@@ -54,16 +78,19 @@ def run_cli() -> None:
     unloaded can abort the process (``free(): corrupted unsorted chunks``, status -6; seen here
     once in about 140 CLI runs with the fmu engine; pythonfmu issues #228/#229). Every result is
     written and closed before :func:`main` returns, so the exit status is made final here with
-    ``os._exit`` after flushing the standard streams and the logging handlers.
+    ``os._exit`` after flushing the standard streams and the logging handlers. SIGINT/SIGTERM are
+    held back from the last check on (a signal after it finds nothing left to lose).
     """
     import logging
     import os
     code = main()
     logging.shutdown()
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (OSError, ValueError):
-            pass
-    os._exit(code if isinstance(code, int) else 1)
-
+    with blocked_signals():
+        if POLICY.received is not None and code == 0:   # came during the teardown itself
+            code = _signal_status(code)
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code if isinstance(code, int) else 1)

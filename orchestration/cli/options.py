@@ -6,12 +6,8 @@ import sys
 
 from ..errors import EXIT_OK, EXIT_SIMULATION_FAILURE
 
-__all__ = ["SIGNAL_EXIT", "add_control_options", "add_sweep_options", "comma_list", "control_overrides",
+__all__ = ["add_control_options", "add_sweep_options", "comma_list", "control_overrides",
            "failed_runs_status", "non_negative_int", "positive_float", "positive_int", "progress_wanted"]
-
-#: Exit status of a command stopped by a signal (128 + the signal number).
-SIGNAL_EXIT = {"SIGINT": 130, "SIGTERM": 143}
-
 
 def comma_list(text: str) -> tuple[str, ...]:
     """``a, b,c`` -> ``("a", "b", "c")`` (an argparse type; empty items dropped)."""

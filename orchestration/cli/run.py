@@ -5,7 +5,8 @@ import sys
 from pathlib import Path
 
 from ..errors import EXIT_OK, EXIT_SIMULATION_FAILURE, InvalidInputError
-from .options import SIGNAL_EXIT, add_control_options, control_overrides, positive_int, progress_wanted
+from ..signals import POLICY, Interrupted
+from .options import add_control_options, control_overrides, positive_int, progress_wanted
 
 __all__ = ["cmd_run", "register"]
 
@@ -67,8 +68,15 @@ def cmd_run(args) -> int:
         print(f"navgame: warning: trajectory.png not drawn ({recording.extra['figure_error']})",
               file=sys.stderr)
     if recording.interrupted_by:
-        print(f"navgame: {recording.error}; partial results written (complete: false)", file=sys.stderr)
-        return SIGNAL_EXIT.get(recording.interrupted_by, EXIT_SIMULATION_FAILURE)
+        raise Interrupted(recording.interrupted_by, "the simulation",
+                          f"stopped at t = {recording.times[-1]:g} s; partial results written to {out} "
+                          f"(complete: false)")
+    if POLICY.received:
+        skipped = recording.extra.get("skipped", [])
+        raise Interrupted(POLICY.received, POLICY.received_in or "writing",
+                          f"the simulation had finished: results written whole to {out} (complete: "
+                          f"{str(recording.complete).lower()})" + (f"; skipped {', '.join(skipped)}"
+                                                                   if skipped else ""))
     if not recording.complete:
         print(f"navgame: simulation failed: {recording.error}; partial results written "
               f"(complete: false)", file=sys.stderr)

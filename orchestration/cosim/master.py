@@ -168,8 +168,9 @@ class JacobiMaster:
     def run(self, progress=None, should_stop=None) -> Recording:
         """Initialise every component and step the system to its stop time.
 
-        ``progress(steps_done)`` is called now and then; ``should_stop()`` returning a reason
-        string interrupts the run cleanly (signals). FMI failures end the run with an
+        ``progress(steps_done)`` is called now and then; ``should_stop()``, polled after the
+        initialisation and after every step, returning a reason string interrupts the run
+        cleanly (signals). FMI failures end the run with an
         incomplete recording whose ``error`` names the component and time.
         """
         system = self.system
@@ -197,6 +198,13 @@ class JacobiMaster:
             times[0] = t0
             values[0] = probe(buffer)
             recording.rows = 1
+            # polled once before the first step too: a stop asked for while the components
+            # loaded is honoured before any step (the caller treats it as a start-up stop)
+            reason = should_stop() if should_stop is not None else None
+            if reason:
+                recording.interrupted_by = reason
+                recording.error = f"interrupted by {reason} at t = {t0:g} s"
+                return recording
             for i in range(n):
                 t = t0 + i * step
                 write_inputs(buffer)

@@ -197,6 +197,11 @@ def record_execution(execution, system: SystemDescription, typed, *, names: dict
     probes.initial_booleans(recording.values[0])
     chunk = 1 if last is not None else CHUNK_STEPS
     done = 0
+    reason = should_stop() if should_stop is not None else None
+    if reason:   # a stop asked for while libcosim loaded: honoured before the first step
+        recording.interrupted_by = reason
+        recording.error = f"interrupted by {reason} at t = {system.start_time:g} s"
+        n = 0
     while done < n:
         steps = min(chunk, n - done)
         if not execution.step(steps):

@@ -4,6 +4,6 @@
   (also writes the result directory).
 * :mod:`.engine` -- the choice of master: navgame's (``fmu``, ``inprocess``) or libcosim's.
 * :mod:`.parameters` -- ``--set COMPONENT.VARIABLE=VALUE`` checked against the FMU's variables.
-* :mod:`.signals` -- SIGINT/SIGTERM as a clean stop of the master loop.
+* signals: :mod:`navgame.orchestration.signals` (one policy for every command).
 * :mod:`.results` -- ``summary.json``: what a run achieved, in the navigator's units.
 """

@@ -3,7 +3,9 @@
 :func:`summarise` reads the recording in the navigator's units: final deviation from the initial
 course line, closest approach to each target, D_s violations, decisions, and whether at the end
 every target is past and clear and the own ship back on its course (docs/architecture.md §7).
-Files are written atomically (:mod:`navgame.orchestration.files`), the summary last.
+:func:`write_results` stages the files and commits them together
+(:func:`navgame.orchestration.files.staged_directory`), the summary last: a result directory is
+whole or as it was, even when a signal cuts the write short.
 """
 from __future__ import annotations
 
@@ -18,11 +20,11 @@ from navgame.models.metrics import angle_difference, closest_approaches, cross_t
 from navgame.models.units import deg_to_rad, m_to_nm, nm_to_m
 
 from ..cosim.recording import Recording, timeseries_csv
-from ..files import atomic_write_text
+from ..files import RESULT_FILES, atomic_write_text, staged_directory
 from ..scenario.model import Control, Scenario
 from ..scenario.wiring import CONTROLLER, OWN
 
-__all__ = ["BACK_ON_COURSE_TOLERANCE_DEG", "summarise", "write_results"]
+__all__ = ["BACK_ON_COURSE_TOLERANCE_DEG", "REPLACED_FILES", "summarise", "write_results"]
 
 
 def _safe_distance_nm(scenario: Scenario) -> float:
@@ -109,11 +111,17 @@ def _end_state(scenario: Scenario, recording: Recording, names: list[str]) -> di
             "final_course_deg": float(np.degrees(own_course))}
 
 
+#: Files of an earlier run in the same ``--out`` that a new run's results replace or remove.
+REPLACED_FILES = RESULT_FILES + ("trajectory.png",)
+
+
 def write_results(out: Path, recording: Recording, summary: dict, decisions: str | None = None) -> None:
-    """Write ``timeseries.csv``, ``decisions.csv`` (when given: a run with a controller) and then
-    ``summary.json`` (the summary last: it marks a finished write)."""
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / "timeseries.csv", timeseries_csv(recording))
-    if decisions is not None:
-        atomic_write_text(out / "decisions.csv", decisions)
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    """Write ``timeseries.csv``, ``decisions.csv`` (when given: a run with a controller) and
+    ``summary.json`` into ``out`` together: staged, then committed with the summary last (it
+    marks a finished write). An earlier run's files that this run does not write
+    (:data:`REPLACED_FILES`: its figure, its decision log) are removed in the same commit."""
+    with staged_directory(out, last=("summary.json",), replaces=REPLACED_FILES) as staging:
+        atomic_write_text(staging / "timeseries.csv", timeseries_csv(recording))
+        if decisions is not None:
+            atomic_write_text(staging / "decisions.csv", decisions)
+        atomic_write_text(staging / "summary.json", json.dumps(summary, indent=2) + "\n")
