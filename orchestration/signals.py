@@ -61,6 +61,9 @@ class Interrupted(BaseException):
         self.detail = detail
         super().__init__(f"interrupted by {signal_name} during {phase}; {detail}")
 
+    def __reduce__(self):   # across processes (a pool worker's run stopped by a signal)
+        return Interrupted, (self.signal_name, self.phase, self.detail)
+
     @property
     def exit_status(self) -> int:
         return EXIT_STATUS.get(self.signal_name, 130)

@@ -341,7 +341,6 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
             raise InvalidInputError(f"--out {out}: holds no benchmark runs to report on")
         records = store.read_runs(runs_dir, RUN_FORMAT, expected)
     else:
-        runs_dir.mkdir(parents=True, exist_ok=True)
         records = store.read_runs(runs_dir, RUN_FORMAT, expected, fingerprint=expected)
     reused = len(records)
     pending = [s for s in specs if s.run_id not in records]
@@ -352,18 +351,18 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
     tasks = [Task(f"navgame-benchmark-{expected[s.run_id]}-{s.run_id}", execute_run,
                   (s, str(runs_dir.resolve()), expected[s.run_id], config.engine, code))
              for s in pending]
-    run_sweep_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)}, runs_dir,
-                    scheduler=scheduler, workers=workers, retries=config.retries, records=records,
-                    failures=failures, engine=config.engine,
-                    progress=(len(specs), reused, progress, "benchmark"))
+    with store.sweep_dirs(*(() if report_only else (runs_dir,))):
+        run_sweep_tasks(tasks, {task.key: spec.run_id for task, spec in zip(tasks, pending)}, runs_dir,
+                        scheduler=scheduler, workers=workers, retries=config.retries, records=records,
+                        failures=failures, engine=config.engine,
+                        progress=(len(specs), reused, progress, "benchmark"))
     failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()
                      if not rec.get("complete")})
     ordered = [records[s.run_id] for s in specs if s.run_id in records]
     oracle_dir = out / "oracle"
-    if not report_only:
-        oracle_dir.mkdir(parents=True, exist_ok=True)
-    oracles = _run_oracles(situations, config, oracle_dir, report_only, scheduler, workers, progress,
-                           failures)
+    with store.sweep_dirs(*(() if report_only else (oracle_dir,))):
+        oracles = _run_oracles(situations, config, oracle_dir, report_only, scheduler, workers,
+                               progress, failures)
     wall = time.perf_counter() - start
     meta = {"label": label, "situations": len(situations), "runs": len(specs),
             "executed": len(pending), "reused": reused, "failures": failures,
@@ -375,6 +374,7 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
             "initial_min_range_nm": {s.name: min(t["distance_nm"] for t in s.data["targets"])
                                      for s in situations}}
     from ..reports.benchmark import write_report
-    write_report(out, ordered, meta, list(oracles.values()))
-    atomic_write_text(out / "benchmark.json", json.dumps(meta, indent=2) + "\n")
+    with store.writing_report(out, f"every one of the {len(ordered)} finished runs"):
+        write_report(out, ordered, meta, list(oracles.values()))
+        atomic_write_text(out / "benchmark.json", json.dumps(meta, indent=2) + "\n")
     return BenchmarkResult(ordered, len(specs), reused, len(pending), failures, wall)

@@ -13,6 +13,11 @@ it completes:
 * outcomes come from ``distributed.as_completed``, so a progress bar can count them.
 
 What a task does with its result (its own file) is the caller's business.
+
+Signals (:mod:`navgame.orchestration.signals`): while a sweep waits for its tasks a signal ends
+the wait at once; the cluster is closed (the runs in progress are dropped: every run file is
+written whole or not at all) and :class:`~navgame.orchestration.signals.Interrupted` says how
+many runs are kept and that the same command resumes.
 """
 from __future__ import annotations
 
@@ -21,6 +26,7 @@ from dataclasses import dataclass
 from typing import Any, Callable, Iterator
 
 from ..errors import InvalidInputError
+from ..signals import POLICY, Interrupted
 
 __all__ = ["CONNECT_TIMEOUT_S", "DEFAULT_RETRIES", "dask_client", "Outcome", "progress_bar",
            "run_recorded_tasks", "run_sweep_tasks", "run_tasks", "Task"]
@@ -146,9 +152,16 @@ def run_sweep_tasks(tasks: list[Task], run_ids: dict[str, str], runs_dir, *, sch
         from ..cosim.fmu_cache import ensure_fmus
         ensure_fmus(DEFAULT_MAX_TARGETS)
     from .store import write_run_file
+    total, label = progress[0], progress[3]
     update, close = progress_bar(*progress)
     try:
-        run_recorded_tasks(tasks, run_ids, runs_dir, write_run_file, scheduler, workers, retries,
-                           update, records, failures)
+        with POLICY.phase(f"the {label} sweep", "abort"):
+            run_recorded_tasks(tasks, run_ids, runs_dir, write_run_file, scheduler, workers, retries,
+                               update, records, failures)
+    except Interrupted as exc:
+        kept = sum(1 for run_id in set(run_ids.values()) | set(records)
+                   if (runs_dir / f"{run_id}.json").is_file())
+        raise exc.with_detail(f"{kept} of {total} {label} runs finished and are kept in {runs_dir}; "
+                              f"run the same command again to resume") from None
     finally:
         close()

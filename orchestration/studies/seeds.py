@@ -148,7 +148,6 @@ def run_seeds(out: str | Path, config: SeedsConfig | None = None, *, scenario_pa
     code = store.code_fingerprint(RUN_MODULES)
     expected = {r.run_id: run_fingerprint(r, config.engine, code) for r in runs}
     runs_dir = out / "runs"
-    runs_dir.mkdir(parents=True, exist_ok=True)
     records = store.read_runs(runs_dir, RUN_FORMAT, expected, fingerprint=expected)
     reused = len(records)
     pending = [r for r in runs if r.run_id not in records]
@@ -156,9 +155,11 @@ def run_seeds(out: str | Path, config: SeedsConfig | None = None, *, scenario_pa
     tasks = [Task(f"navgame-seeds-{expected[r.run_id]}-{r.run_id}", execute_run,
                   (r, str(runs_dir.resolve()), expected[r.run_id], config.engine, code))
              for r in pending]
-    run_sweep_tasks(tasks, {t.key: r.run_id for t, r in zip(tasks, pending)}, runs_dir,
-                    scheduler=scheduler, workers=workers, retries=config.retries, records=records,
-                    failures=failures, engine=config.engine, progress=(len(runs), reused, progress, "seeds"))
+    with store.sweep_dirs(runs_dir):
+        run_sweep_tasks(tasks, {t.key: r.run_id for t, r in zip(tasks, pending)}, runs_dir,
+                        scheduler=scheduler, workers=workers, retries=config.retries, records=records,
+                        failures=failures, engine=config.engine,
+                        progress=(len(runs), reused, progress, "seeds"))
     failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()
                      if not rec.get("complete")})
     ordered = [records[r.run_id] for r in runs if r.run_id in records]
@@ -168,6 +169,7 @@ def run_seeds(out: str | Path, config: SeedsConfig | None = None, *, scenario_pa
             "scheduler": scheduler, "code": code, "wall_time_s": round(wall, 2),
             "config": {**asdict(config), "variants": [list(v) for v in config.variants]}}
     from ..reports.seeds import write_report
-    write_report(out, ordered, meta)
-    atomic_write_text(out / "seeds.json", json.dumps(meta, indent=2) + "\n")
+    with store.writing_report(out, f"every one of the {len(ordered)} finished runs"):
+        write_report(out, ordered, meta)
+        atomic_write_text(out / "seeds.json", json.dumps(meta, indent=2) + "\n")
     return SeedsResult(ordered, len(runs), reused, len(pending), failures, wall)

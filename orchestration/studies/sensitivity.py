@@ -412,9 +412,9 @@ def run_sensitivity(scenario_path: str | Path, out: str | Path, config: SweepCon
     out = Path(out)
     sweep = _open_sweep(out, base, config, scenario_path, report_only)
     runs_dir = out / "runs"
-    if not report_only:
-        runs_dir.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "sweep.json", json.dumps(sweep, indent=2) + "\n")
+    if not report_only:   # the sweep's identity first: an interrupted sweep is resumed by it
+        with store.sweep_dirs(runs_dir):
+            atomic_write_text(out / "sweep.json", json.dumps(sweep, indent=2) + "\n")
     static = static_results(base, points)
     wanted = {spec.run_id for spec in specs}
     records = {rid: rec for rid, rec in store.read_runs(runs_dir, RUN_FORMAT, fingerprint=sweep["fingerprint"]).items()
@@ -432,29 +432,30 @@ def run_sensitivity(scenario_path: str | Path, out: str | Path, config: SweepCon
                         runs_dir, scheduler=scheduler, workers=workers, retries=config.retries,
                         records=records, failures=failures, engine=config.engine,
                         progress=(len(specs), reused, progress, "sensitivity"))
-    rows = assemble_rows(points, static, records)
-    atomic_write_text(out / "sensitivity.csv", rows_csv(rows))
-    wall = time.perf_counter() - start
-    failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()
-                     if not rec.get("complete")})
-    invocations = _previous_invocations(out) + [{
-        "executed": 0 if report_only else len(pending), "reused": reused,
-        "workers": None if scheduler else workers, "scheduler": scheduler,
-        "engine": config.engine, "report_only": report_only, "code": code_fingerprint(),
-        "wall_time_s": round(wall, 2)}]
-    for number, invocation in enumerate(invocations, start=1):
-        invocation["number"] = number
-    from ..reports.sensitivity import write_report
-    write_report(out, rows, records, {"scenario": str(scenario_path), "title": base.title,
-                             "seed": base.simulation.seed, "noise": config.noise,
-                             "engine": config.engine, "stop_time_s": base.simulation.stop_time_s,
-                             "runs": len(specs), "invocations": invocations,
-                             "runs_code": sweep.get("code"),
-                             "safe_distance_nm": base.control.safe_distance_nm,
-                             "decision_period_s": base.control.decision_period_s})
-    atomic_write_text(out / "sensitivity.json", json.dumps({
-        "runs": len(specs), "points": len(rows), "failures": failures,
-        "invocations": invocations}, indent=2) + "\n")
+    with store.writing_report(out, f"every one of the {len(records)} finished runs"):
+        rows = assemble_rows(points, static, records)
+        atomic_write_text(out / "sensitivity.csv", rows_csv(rows))
+        wall = time.perf_counter() - start
+        failures.update({rid: rec.get("error") or "incomplete" for rid, rec in records.items()
+                         if not rec.get("complete")})
+        invocations = _previous_invocations(out) + [{
+            "executed": 0 if report_only else len(pending), "reused": reused,
+            "workers": None if scheduler else workers, "scheduler": scheduler,
+            "engine": config.engine, "report_only": report_only, "code": code_fingerprint(),
+            "wall_time_s": round(wall, 2)}]
+        for number, invocation in enumerate(invocations, start=1):
+            invocation["number"] = number
+        from ..reports.sensitivity import write_report
+        write_report(out, rows, records, {"scenario": str(scenario_path), "title": base.title,
+                                          "seed": base.simulation.seed, "noise": config.noise,
+                                          "engine": config.engine, "stop_time_s": base.simulation.stop_time_s,
+                                          "runs": len(specs), "invocations": invocations,
+                                          "runs_code": sweep.get("code"),
+                                          "safe_distance_nm": base.control.safe_distance_nm,
+                                          "decision_period_s": base.control.decision_period_s})
+        atomic_write_text(out / "sensitivity.json", json.dumps({
+            "runs": len(specs), "points": len(rows), "failures": failures,
+            "invocations": invocations}, indent=2) + "\n")
     return SweepResult(rows, len(specs), reused, 0 if report_only else len(pending), failures, wall)
 
 

@@ -21,11 +21,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Mapping
 
+from contextlib import contextmanager
+from typing import Iterator
+
 from ..errors import InvalidInputError
 from ..files import atomic_write_text
+from ..signals import POLICY, Interrupted
 
 __all__ = ["RUN_MODULES", "SweepResult", "code_fingerprint", "module_sources", "open_sweep_dir",
-           "read_runs", "run_fingerprint", "write_run_file"]
+           "read_runs", "run_fingerprint", "sweep_dirs", "writing_report", "write_run_file"]
 
 #: What one run's result depends on besides models/ and fmus/: scenario -> system -> master.
 RUN_MODULES = ("navgame.orchestration.scenario", "navgame.orchestration.cosim",
@@ -119,6 +123,42 @@ def open_sweep_dir(out: Path, marker: str, what: str, run_format: str | None = N
             and not (run_format and read_runs(out / "runs", run_format)):
         raise InvalidInputError(f"--out {out}: exists and holds something other than a navgame "
                                 f"{what}; choose another directory")
+
+
+@contextmanager
+def sweep_dirs(*directories: Path) -> Iterator[None]:
+    """Create ``directories`` (``out``, ``out/runs``, ...) for the block; when the block raises
+    (a signal, a failure) those it created and left empty are removed again, so an interrupted
+    sweep leaves nothing, or a folder that the same command resumes."""
+    created = []
+    for directory in directories:
+        for path in reversed([Path(directory), *Path(directory).parents]):
+            if not path.exists():
+                path.mkdir()
+                created.append(path)
+    try:
+        yield
+    except BaseException:
+        for path in reversed(created):
+            try:
+                path.rmdir()
+            except OSError:
+                pass
+        raise
+
+
+@contextmanager
+def writing_report(out: Path, runs: str = "every run") -> Iterator[None]:
+    """The block writes a study's report after its runs: a first signal waits for it to finish
+    (the command then exits 130/143 saying so); a second cuts it short, and
+    :class:`~navgame.orchestration.signals.Interrupted` says that the runs are kept and that the
+    same command writes the report."""
+    try:
+        with POLICY.phase("writing the report", "defer", cut=True):
+            yield
+    except Interrupted as exc:
+        raise exc.with_detail(f"{runs} is kept in {Path(out) / 'runs'}; the report was cut short: "
+                              f"run the same command again to write it") from None
 
 
 @dataclass

@@ -1,7 +1,12 @@
-"""``navgame experiment paper`` end to end on a reduced Table 1 (the real CLI, fmu engine)."""
+"""``navgame experiment paper`` end to end on a reduced Table 1 (the real CLI, fmu engine):
+the report, a refused foreign folder, and an experiment stopped by SIGTERM and resumed to the
+same results (issue 20)."""
 import csv
+import json
+import signal
 import subprocess
 import sys
+import time
 import tomllib
 from pathlib import Path
 
@@ -42,3 +47,30 @@ def test_paper_experiment_writes_table_figures_and_report(tmp_path, fmu_dir):
                            capture_output=True, text=True, timeout=300)
     assert again.returncode == 2 and "already holds an experiment" in again.stderr
     assert len(list(csv.DictReader((out / "results.csv").open()))) == 25
+
+    # the same experiment stopped by SIGTERM (sent to the command alone) and resumed
+    command = [sys.executable, "-m", "navgame.orchestration.cli", "experiment", "paper",
+               "--scenario", str(scenario), "--out", str(tmp_path / "stopped"), "--fmu-dir", str(fmu_dir),
+               "--control", "decision_horizon_min=25", "--workers", "1", "--no-progress"]
+    stopped = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    records = tmp_path / "stopped" / "runs"
+    deadline = time.monotonic() + 600
+    while stopped.poll() is None and len(list(records.glob("*.json"))) < 3:
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    stopped.send_signal(signal.SIGTERM)
+    _, stderr = stopped.communicate(timeout=300)
+    assert stopped.returncode == 143 and "Traceback" not in stderr, stderr
+    kept = len(list(records.glob("*.json")))
+    assert 3 <= kept < 25 and f"{kept} of 25 runs finished and are kept" in stderr, stderr
+    assert "run the same command again to resume" in stderr
+    assert not (tmp_path / "stopped" / "results.csv").exists()
+    resumed = subprocess.run(command, capture_output=True, text=True, timeout=900)
+    assert resumed.returncode == 0, resumed.stderr
+    meta = json.loads((tmp_path / "stopped" / "experiment.json").read_text())
+    assert (meta["reused"], meta["executed"]) == (kept, 25 - kept)
+
+    def results(folder):
+        return [{k: v for k, v in row.items() if k != "wall_time_s"}
+                for row in csv.DictReader((folder / "results.csv").open())]
+    assert results(tmp_path / "stopped") == results(out)
