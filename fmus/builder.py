@@ -81,11 +81,15 @@ def build_fmu(spec: FmuSpec, out_dir: Path, max_targets: int = DEFAULT_MAX_TARGE
         target = out_dir / f"{spec.model_identifier}.fmu"
         # unique temporary name, renamed into place: concurrent builds never see half an FMU
         partial = out_dir / f".{spec.model_identifier}.{os.getpid()}.{tmp.name}.partial"
-        FmuBuilder.build_FMU(script, dest=partial.with_suffix(".fmu"),
-                             project_files=[package, requirements],
-                             canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-                             needsExecutionTool=True)
-        partial.with_suffix(".fmu").replace(target)  # atomic: no half-written .fmu under its name
+        try:
+            FmuBuilder.build_FMU(script, dest=partial.with_suffix(".fmu"),
+                                 project_files=[package, requirements],
+                                 canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+                                 needsExecutionTool=True)
+            partial.with_suffix(".fmu").replace(target)  # atomic: no half-written .fmu under its name
+        except BaseException:   # a failure or a signal: no partial file left in the cache
+            partial.with_suffix(".fmu").unlink(missing_ok=True)
+            raise
     return target
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import EXIT_OK, InvalidInputError
+from ..signals import POLICY
 from .options import positive_int
 
 __all__ = ["cmd_build_fmus", "register"]
@@ -26,7 +27,8 @@ def cmd_build_fmus(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"--out {out}: exists and is not a directory")
-    paths = build_all(out, args.max_targets)
+    with POLICY.phase("writing", "defer", cut=True):   # each FMU built under a temporary name
+        paths = build_all(out, args.max_targets)
     for model, path in paths.items():
         print(f"{model}: {path}")
     return EXIT_OK

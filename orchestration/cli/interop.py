@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import EXIT_OK
+from ..signals import POLICY
 from .options import add_control_options, control_overrides, positive_float, positive_int
 
 __all__ = ["cmd_export", "cmd_import", "register"]
@@ -58,14 +59,16 @@ def cmd_export(args) -> int:
     fmu_paths = ensure_fmus(args.max_targets, args.fmu_dir)
     if args.format == "osp":
         prepare_output_dir(args.out, args.overwrite, exported_files(system, fmu_paths), what="an export")
-        structure = export_osp(system, fmu_paths, args.out)
+        with POLICY.phase("writing", "defer", cut=True):
+            structure = export_osp(system, fmu_paths, args.out)
         print(f"OSP configuration in {args.out}: {structure.name}, "
               f"{len(system.components)} simulators, {len(system.models())} FMUs with OspModelDescriptions"
               + (", timed events in events.json" if system.events else ""))
         return EXIT_OK
     data = ssp_bytes(system, fmu_paths, name)    # refuses what SSP cannot carry, before writing
     prepare_output_dir(args.out, args.overwrite, [f"{name}.ssp"], what="an export")
-    path = write_ssp(data, args.out, name)
+    with POLICY.phase("writing", "defer", cut=True):
+        path = write_ssp(data, args.out, name)
     print(f"SSP package {path}: {len(system.components)} components, {len(system.connections)} connections")
     return EXIT_OK
 
@@ -73,8 +76,9 @@ def cmd_export(args) -> int:
 def cmd_import(args) -> int:
     """Convert a TrafficSituation file into a scenario TOML file."""
     from ..interop.maritime_schema import import_traffic_situation
-    scenario, out = import_traffic_situation(args.traffic_situation, args.out, overwrite=args.overwrite,
-                                             stop_time_s=args.stop_time_s)
+    with POLICY.phase("writing", "defer", cut=True):   # reads, checks, then one atomic write
+        scenario, out = import_traffic_situation(args.traffic_situation, args.out,
+                                                 overwrite=args.overwrite, stop_time_s=args.stop_time_s)
     print(f"scenario {out}: own ship and {len(scenario.targets)} targets, "
           f"{scenario.simulation.stop_time_s:g} s")
     return EXIT_OK

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import EXIT_OK
+from ..signals import POLICY
 
 __all__ = ["cmd_show", "register"]
 
@@ -35,7 +36,8 @@ def register(sub) -> None:
 def cmd_show(args) -> int:
     """Check the run directory and the outputs, then write the figure and the animation."""
     from ..reports.show import show_run
-    result = show_run(args.run_dir, out=args.out, animate=args.animate, fps=args.fps, speed=args.speed)
+    with POLICY.phase("writing", "defer", cut=True):
+        result = show_run(args.run_dir, out=args.out, animate=args.animate, fps=args.fps, speed=args.speed)
     decisions = result.decisions
     changes = len(decisions.changes()) if decisions is not None else 0
     what = (f"{len(decisions)} decisions from {decisions.source}, {changes} course "

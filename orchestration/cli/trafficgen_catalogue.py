@@ -7,6 +7,7 @@ trafficgen 0.9.1 (``pip install 'navgame[trafficgen]'``).
 from __future__ import annotations
 
 from ..errors import EXIT_OK, InvalidInputError
+from ..signals import POLICY
 from .options import non_negative_int, positive_int
 
 __all__ = ["cmd_trafficgen_catalogue", "register"]
@@ -28,7 +29,8 @@ def cmd_trafficgen_catalogue(args) -> int:
     """Write ``--count`` situations and ``catalogue.json`` into ``--out``."""
     from ..studies.trafficgen_catalogue import MANIFEST, generate_catalogue
     try:
-        written = generate_catalogue(args.out, args.seed, args.count, progress=True)
+        with POLICY.phase("writing", "defer", cut=True):
+            written = generate_catalogue(args.out, args.seed, args.count, progress=True)
     except ImportError as exc:
         raise InvalidInputError(f"{exc.name or exc}: install trafficgen (pip install "
                                 "'navgame[trafficgen]')") from None

@@ -33,7 +33,7 @@ from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement
 
 from ..cosim.structure import SystemDescription
-from ..files import atomic_write_bytes, copy_atomically
+from ..files import atomic_write_bytes, copy_atomically, staged_directory
 from .typed import TypedSystem, typed_system, value_text, xml_bytes
 
 __all__ = ["EVENTS", "GROUP_KIND_ORDER", "OSP_MODEL_DESCRIPTION_NAMESPACE", "OSP_NAMESPACE",
@@ -217,15 +217,19 @@ def exported_files(system: SystemDescription, fmu_paths: dict[str, Path]) -> lis
 
 
 def export_osp(system: SystemDescription, fmu_paths: dict[str, Path], out_dir: str | Path) -> Path:
-    """Write the OSP configuration of ``system`` into ``out_dir``; returns the structure file."""
+    """Write the OSP configuration of ``system`` into ``out_dir``; returns the structure file.
+
+    The files are staged and committed together, the structure file last
+    (:func:`navgame.orchestration.files.staged_directory`): an export cut short leaves
+    ``out_dir`` as it was."""
     typed = typed_system(system, fmu_paths)
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     structure = osp_system_structure_xml(typed)
-    for model, md in sorted(typed.model_descriptions.items()):
-        copy_atomically(fmu_paths[model], out_dir / fmu_paths[model].name)
-        atomic_write_bytes(out_dir / model_description_file(md.modelName), osp_model_description_xml(md))
-    if system.events:
-        atomic_write_bytes(out_dir / EVENTS, events_json(system))
-    atomic_write_bytes(out_dir / SYSTEM_STRUCTURE, structure)
+    with staged_directory(out_dir, last=(SYSTEM_STRUCTURE,)) as staging:
+        for model, md in sorted(typed.model_descriptions.items()):
+            copy_atomically(fmu_paths[model], staging / fmu_paths[model].name)
+            atomic_write_bytes(staging / model_description_file(md.modelName), osp_model_description_xml(md))
+        if system.events:
+            atomic_write_bytes(staging / EVENTS, events_json(system))
+        atomic_write_bytes(staging / SYSTEM_STRUCTURE, structure)
     return out_dir / SYSTEM_STRUCTURE

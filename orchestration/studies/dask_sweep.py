@@ -21,6 +21,7 @@ many runs are kept and that the same command resumes.
 """
 from __future__ import annotations
 
+import os
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator
@@ -61,7 +62,12 @@ class Outcome:
 
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int = 2) -> Iterator[Any]:
-    """A ``distributed.Client``: on ``scheduler`` if given, else on a new local cluster."""
+    """A ``distributed.Client``: on ``scheduler`` if given, else on a new local cluster.
+
+    Dask's own log goes to stderr at level ``error`` unless ``DASK_LOGGING__DISTRIBUTED`` says
+    otherwise: a cluster closed by a signal would else print a warning per cancelled task around
+    navgame's one line (the worker processes read the variable when they start)."""
+    os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "error")
     from distributed import Client, LocalCluster
     if scheduler:
         try:
@@ -75,10 +81,34 @@ def dask_client(scheduler: str | None = None, workers: int = 2) -> Iterator[Any]
         return
     if workers < 1:
         raise InvalidInputError(f"--workers {workers}: must be >= 1")
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      host="127.0.0.1", dashboard_address=None) as cluster, \
-            Client(cluster) as client:
+    with _workers_ignoring_sigint():
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None)
+    with cluster, Client(cluster) as client:
         yield client
+
+
+@contextmanager
+def _workers_ignoring_sigint() -> Iterator[None]:
+    """Processes started within the block ignore SIGINT: a terminal's Ctrl-C goes to the whole
+    process group, and Dask's worker processes would each die of it with a traceback; the
+    sweep's own process stops them (it closes the cluster). The children inherit the ignored
+    disposition (a signal mask is not inherited: spawned processes start unblocked, measured),
+    and so do the workers their nannies start later. In this process SIGINT is also blocked for
+    the block: Linux keeps a blocked signal pending even while it is ignored, so a Ctrl-C meanwhile
+    reaches the restored handler after the block instead of being lost."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
 
 
 def run_recorded_tasks(tasks: list[Task], run_ids: dict[str, str], runs_dir, write_run_file,

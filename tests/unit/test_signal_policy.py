@@ -1,0 +1,127 @@
+"""The signal policy's modes and the staged result directory (navgame.orchestration.signals,
+files.staged_directory; issue 20). Signals are real: sent to this process with os.kill."""
+import os
+import signal
+
+import pytest
+
+from navgame.orchestration.files import staged_directory
+from navgame.orchestration.signals import Interrupted, SignalPolicy, blocked_signals
+
+
+def _kill(sig=signal.SIGTERM):
+    os.kill(os.getpid(), sig)
+
+
+def test_abort_raises_at_once_and_names_the_phase():
+    policy = SignalPolicy()
+    with pytest.raises(Interrupted) as caught:
+        with policy.phase("start-up", "abort"):
+            _kill()
+            for _ in range(1000):   # the handler runs at the next bytecode
+                pass
+    assert caught.value.exit_status == 143 and "during start-up" in str(caught.value)
+    assert policy.received == "SIGTERM" and not policy.installed
+
+
+def test_flag_records_and_the_poller_reports_it():
+    policy = SignalPolicy()
+    with policy.phase("loading", "flag"):
+        poll = policy.stop_poller("simulation")
+        assert poll() is None and policy.current == "simulation"
+        _kill(signal.SIGINT)
+        assert poll() == "SIGINT"
+    assert policy.received_in == "simulation"
+
+
+def test_defer_with_cut_raises_only_on_the_second_signal():
+    policy = SignalPolicy()
+    with policy.phase("writing", "defer", cut=True):
+        _kill()
+        assert policy.received == "SIGTERM"
+        with pytest.raises(Interrupted):
+            _kill()
+            for _ in range(1000):
+                pass
+
+
+def test_no_abort_after_a_phase_that_wrote_something():
+    policy = SignalPolicy()
+    with policy.phase("start-up", "abort"):
+        with policy.phase("loading", "flag"):
+            pass
+        assert policy.mode == "defer"             # not back to abort: the block's work stays
+        _kill()                                   # recorded, not raised
+        assert policy.received == "SIGTERM"
+        with pytest.raises(Interrupted):          # optional work after a signal is skipped
+            with policy.phase("figure", "abort"):
+                raise AssertionError("the figure must not be drawn")
+        assert policy.mode == "defer"
+
+
+def test_a_cut_in_the_policy_can_come_out_both_ways():
+    """Without the cut a second signal is only recorded: the check above is not vacuous."""
+    policy = SignalPolicy()
+    with policy.phase("writing", "defer"):
+        _kill()
+        _kill()
+    assert policy.received == "SIGTERM"
+
+
+def test_blocked_signals_are_delivered_after_the_block():
+    got = []
+    previous = signal.signal(signal.SIGTERM, lambda *a: got.append(1))
+    try:
+        with blocked_signals():
+            _kill()
+            assert got == []
+        assert got == [1]
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def test_a_blocked_ignored_sigint_stays_pending_on_linux():
+    """What studies.dask_sweep relies on while it starts the workers with SIGINT ignored."""
+    got = []
+    previous = signal.signal(signal.SIGINT, lambda *a: got.append(1))
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        _kill(signal.SIGINT)
+        signal.signal(signal.SIGINT, handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        assert got == [1]
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def test_staged_directory_appears_whole_or_not_at_all(tmp_path):
+    out = tmp_path / "new" / "deeper" / "out"
+    with pytest.raises(RuntimeError):
+        with staged_directory(out) as staging:
+            (staging / "timeseries.csv").write_text("t\n0\n")
+            raise RuntimeError("cut short")
+    assert not (tmp_path / "new").exists()        # no staging dir, no parent it created
+    with staged_directory(out, last=("summary.json",)) as staging:
+        (staging / "summary.json").write_text("{}")
+        (staging / "timeseries.csv").write_text("t\n0\n")
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "timeseries.csv"]
+    assert oct(out.stat().st_mode & 0o777) != oct(0o700)
+
+
+def test_staged_directory_into_earlier_results_keeps_them_when_cut(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "summary.json").write_text("old")
+    (out / "trajectory.png").write_text("old figure")
+    (out / "notes.txt").write_text("the user's")
+    with pytest.raises(Interrupted):
+        with staged_directory(out, replaces=("trajectory.png",)) as staging:
+            (staging / "summary.json").write_text("new")
+            raise Interrupted("SIGTERM", "writing")
+    assert (out / "summary.json").read_text() == "old" and (out / "trajectory.png").exists()
+    with staged_directory(out, last=("summary.json",), replaces=("trajectory.png",)) as staging:
+        (staging / "summary.json").write_text("new")
+    assert (out / "summary.json").read_text() == "new"
+    assert not (out / "trajectory.png").exists() and (out / "notes.txt").read_text() == "the user's"
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "summary.json"]
