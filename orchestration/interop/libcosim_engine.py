@@ -201,7 +201,8 @@ def record_execution(execution, system: SystemDescription, typed, *, names: dict
     if reason:   # a stop asked for while libcosim loaded: honoured before the first step
         recording.interrupted_by = reason
         recording.error = f"interrupted by {reason} at t = {system.start_time:g} s"
-        n = 0
+        recording.rows = 0       # libcosim has recorded no sample before a step: nothing to keep
+        return recording
     while done < n:
         steps = min(chunk, n - done)
         if not execution.step(steps):

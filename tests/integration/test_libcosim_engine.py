@@ -74,8 +74,16 @@ def test_invalid_parameters_are_an_error_not_a_crash(fmu_dir):
 def test_a_stop_request_interrupts_cleanly_and_no_libcosim_files_are_left(fmu_dir):
     pattern = str(Path(tempfile.gettempdir()) / "libcosim_*")
     before = set(glob.glob(pattern))
-    recording = run_libcosim(demo_system(), fmus(fmu_dir), 20, should_stop=lambda: "SIGTERM")
+    polls = []
+
+    def stop_after_the_first_poll():      # the first poll comes before the first step
+        polls.append(1)
+        return "SIGTERM" if len(polls) > 1 else None
+    recording = run_libcosim(demo_system(), fmus(fmu_dir), 20, should_stop=stop_after_the_first_poll)
     assert recording.interrupted_by == "SIGTERM" and not recording.complete
     assert recording.rows == 65 and "t = 64 s" in recording.error     # after the first chunk of 64 steps
     assert recording.column("own.north")[-1] > 0.0
+    # a stop asked for while libcosim loaded is honoured before the first step (issue 20)
+    early = run_libcosim(demo_system(), fmus(fmu_dir), 20, should_stop=lambda: "SIGTERM")
+    assert early.interrupted_by == "SIGTERM" and early.rows == 0 and "t = 0 s" in early.error
     assert set(glob.glob(pattern)) == before
