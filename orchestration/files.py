@@ -92,7 +92,7 @@ def staged_directory(out: str | Path, last: tuple[str, ...] = (),
     When the block raises (a second signal cuts the write short, a full disk), the staging
     directory and any parent it created are removed: ``out`` is as it was.
     """
-    from .signals import blocked_signals
+    from .signals import POLICY, blocked_signals
     out = Path(out)
     created: list[Path] = []
     parent = out.parent
@@ -114,7 +114,8 @@ def staged_directory(out: str | Path, last: tuple[str, ...] = (),
         os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes 0700; a result directory is ordinary
         names = sorted(p.name for p in staging.iterdir())
         ordered = [n for n in names if n not in last] + [n for n in last if n in names]
-        with blocked_signals():
+        # held back in this thread, and no cut by a handler run for a signal another thread took
+        with blocked_signals(), POLICY.phase("committing", "defer"):
             if not existing:
                 staging.rename(out)
                 return

@@ -2,6 +2,8 @@
 files.staged_directory; issue 20). Signals are real: sent to this process with os.kill."""
 import os
 import signal
+import subprocess
+import sys
 
 import pytest
 
@@ -11,6 +13,13 @@ from navgame.orchestration.signals import Interrupted, SignalPolicy, blocked_sig
 
 def _kill(sig=signal.SIGTERM):
     os.kill(os.getpid(), sig)
+
+
+def _let_handlers_run():
+    """Python runs a signal's handler at its next check of the eval loop (a call, a backward
+    jump), not necessarily before the next comparison."""
+    for _ in range(1000):
+        pass
 
 
 def test_abort_raises_at_once_and_names_the_phase():
@@ -74,25 +83,30 @@ def test_blocked_signals_are_delivered_after_the_block():
     try:
         with blocked_signals():
             _kill()
+            _let_handlers_run()
             assert got == []
+        _let_handlers_run()
         assert got == [1]
     finally:
         signal.signal(signal.SIGTERM, previous)
 
 
 def test_a_blocked_ignored_sigint_stays_pending_on_linux():
-    """What studies.dask_sweep relies on while it starts the workers with SIGINT ignored."""
-    got = []
-    previous = signal.signal(signal.SIGINT, lambda *a: got.append(1))
-    try:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
-        _kill(signal.SIGINT)
-        signal.signal(signal.SIGINT, handler)
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-        assert got == [1]
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    """What studies.dask_sweep relies on while it starts the workers with SIGINT ignored. In a
+    fresh process: with other threads alive (as in a test session) the kernel may hand the signal
+    to a thread that does not block it, and there it is ignored."""
+    code = ("import os, signal\n"
+            "got = []\n"
+            "signal.signal(signal.SIGINT, lambda *a: got.append(1))\n"
+            "old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})\n"
+            "h = signal.signal(signal.SIGINT, signal.SIG_IGN)\n"
+            "os.kill(os.getpid(), signal.SIGINT)\n"
+            "signal.signal(signal.SIGINT, h)\n"
+            "signal.pthread_sigmask(signal.SIG_SETMASK, old)\n"
+            "for _ in range(1000): pass\n"
+            "print(got)\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert result.stdout.strip() == "[1]", result
 
 
 def test_staged_directory_appears_whole_or_not_at_all(tmp_path):
