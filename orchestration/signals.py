@@ -10,7 +10,7 @@ abort      raises :class:`Interrupted` at once. For phases that have written not
            (start-up: reading input, checking ``--out``, building FMUs) or that write only
            optional or re-creatable files through temporary names (a figure, a sweep waiting for
            its tasks), so unwinding leaves nothing half-made.
-flag       is recorded; the master loop polls :meth:`SignalPolicy.stop_reason` once per step and
+flag       is recorded; the master loop polls :meth:`SignalPolicy.stop_poller`'s function once per step and
            ends the run cleanly (the simulation; loading the FMUs, where the poll before the
            first step turns it into a start-up stop).
 defer      is recorded and acted on when the phase is over (writing results, closing a cluster,
@@ -129,8 +129,7 @@ class SignalPolicy:
         abort phase, leaves ``defer`` behind (what it ran or wrote must not be lost to a signal
         that comes a moment later). Entering an ``abort`` phase after a signal was received
         raises :class:`Interrupted` at once (the work it guards is skipped)."""
-        if mode not in MODES:
-            raise ValueError(f"signal mode {mode!r}: choose one of {', '.join(MODES)}")
+        _check_mode(mode)
         owner = self._install()
         saved = (self.current, self.mode, self.cut, self._in_phase)
         self.current, self.mode, self.cut, self._in_phase = name, mode, cut, 0
@@ -152,18 +151,13 @@ class SignalPolicy:
     def enter(self, name: str, mode: str) -> None:
         """Move to phase ``name`` with ``mode`` without a block (the command line's start-up and
         teardown, whose end is the process's end); installs the handlers when nobody has."""
-        if mode not in MODES:
-            raise ValueError(f"signal mode {mode!r}: choose one of {', '.join(MODES)}")
+        _check_mode(mode)
         self._install()
         if self.current != name or self.mode != mode:
             self.current, self.mode, self.cut, self._in_phase = name, mode, False, 0
             _trace(f"phase {name}")
         if mode == "abort" and self.received is not None:
             raise Interrupted(self.received, name, "skipped")
-
-    def stop_reason(self) -> str | None:
-        """The signal to stop the master loop for, or None (a master's ``should_stop``)."""
-        return self.received
 
     def mark(self, name: str) -> None:
         """Rename the current phase, keeping its mode (a step within it: the master's loop has
@@ -201,6 +195,11 @@ def blocked_signals() -> Iterator[None]:
         yield
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _check_mode(mode: str) -> None:
+    if mode not in MODES:
+        raise ValueError(f"signal mode {mode!r}: choose one of {', '.join(MODES)}")
 
 
 def _trace(event: str) -> None:
