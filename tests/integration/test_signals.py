@@ -23,7 +23,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 STOP_TIME_S = 1200
 #: The phases of ``navgame run`` in order (navgame.orchestration.signals; runs/run.py).
-PHASES = ("start-up", "loading", "simulation", "teardown", "writing", "figure", "exit")
+#: "committing" is the rename of the staged results into --out, signals blocked (files.py).
+PHASES = ("start-up", "loading", "simulation", "teardown", "writing", "committing", "figure", "exit")
 FRACTIONS = (0.0, 0.5)
 STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
 #: Phases shorter than this (s) may end before a signal sent from outside arrives.
