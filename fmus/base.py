@@ -46,6 +46,7 @@ UNIT_DEFINITIONS: dict[str, tuple[dict[str, int], dict[str, tuple[float, float]]
     "m/s": ({"m": 1, "s": -1}, {"kn": (3600.0 / 1852.0, 0.0)}),
     "rad/s": ({"rad": 1, "s": -1}, {"deg/s": (180.0 / math.pi, 0.0)}),
     "1/s": ({"s": -1}, {}),
+    "m/s2": ({"m": 1, "s": -2}, {}),    # surge acceleration limits
     "m2/s3": ({"m": 2, "s": -3}, {}),   # white-noise acceleration spectral density
     "1": ({}, {}),
 }

@@ -91,3 +91,28 @@ def test_outputs_are_exact_with_start_values_and_discrete_types_declared():
             assert sv.get("initial") == "exact" and sv.find("Real").get("start") is not None
         assert sv.find("Real").get("unit") is not None
     assert xml.find("UnitDefinitions") is not None
+
+
+def test_speed_order_slows_the_ship_and_speed_over_ground_reports_the_actual_speed():
+    slave, vrs = _initialised(speed=knots_to_mps(12.0))
+    model = NomotoShip(ShipParameters.mariner(knots_to_mps(12.0)))
+    assert slave.get_real([vrs["speed_order"]]) == [-1.0]          # no order: hold `speed`
+    slave.set_real([vrs["speed_order"]], [knots_to_mps(6.0)])
+    for i in range(300):
+        assert slave.do_step(float(i), 1.0)
+        model.advance(1.0, 0.0, knots_to_mps(6.0))
+    reported, north = slave.get_real([vrs["speed_over_ground"], vrs["north"]])
+    assert (reported, north) == (model.state.speed, model.state.north)
+    assert knots_to_mps(6.0) < reported < knots_to_mps(12.0) - 2.0
+    slave.set_real([vrs["speed_order"]], [-1.0])                   # order withdrawn: back to `speed`
+    for i in range(300, 2000):
+        assert slave.do_step(float(i), 1.0)
+    assert slave.get_real([vrs["speed_over_ground"]]) == [knots_to_mps(12.0)]
+
+
+def test_a_negative_acceleration_limit_is_refused_at_initialisation():
+    slave, _ = _slave(acceleration_limit=-0.01)
+    slave.enter_initialization_mode()
+    with pytest.raises(ValueError):
+        slave.exit_initialization_mode()
+    assert "acceleration_limit" in slave.log_queue[-1].msg
