@@ -53,7 +53,7 @@ FMU_SPECS: tuple[FmuSpec, ...] = (
             ("numpy", "scipy", "control")),
     FmuSpec("ArpaTracker", "arpa_tracker_slave", "ArpaTrackerSlave", ("numpy", "scipy", "filterpy"),
             takes_capacity=True),
-    FmuSpec("GameController", "game_controller_slave", "GameControllerSlave", ("numpy", "scipy"),
+    FmuSpec("GameController", "game_controller_slave", "GameControllerSlave", ("numpy", "scipy", "highspy"),
             takes_capacity=True),
     FmuSpec("TargetBehaviour", "target_behaviour_slave", "TargetBehaviourSlave", ("numpy", "scipy")),
 )

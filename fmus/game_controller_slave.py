@@ -21,8 +21,15 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   solution, 1 = robust, 2 = course-keeping), ``horizon_scope`` (Integer: what the decision
   horizon applies to, 0 = pair, 1 = target), the strategy progressions, D_s,
   T_s, the weights of eq. (6), ``decision_period``, ``decision_horizon``, ``reference_course``
-  ``advance_time`` and ``hysteresis``.
-* outputs ``course_order``, ``course_alteration`` (rad), ``game_value``, ``max_risk``,
+  ``advance_time`` and ``hysteresis``; for the action space beyond the article (issue 16)
+  ``own_port_max_alteration``, the speed levels ``own_min_speed``/``own_speed_step`` and
+  ``target_min_speed``/``target_speed_step``, ``speed_cost``, ``reference_speed``,
+  ``speed_change_rate``, and ``rules`` (Integer: 0 = article, 1 = colregs) with the Rules'
+  ``head_on_sector``, ``overtaking_sector``, ``apparent_alteration``,
+  ``apparent_speed_reduction``, ``stand_on_release_range`` and ``hold_cost``.
+* outputs ``course_order``, ``speed_order`` (m/s; -1 = no order: connect it to the
+  ShipDynamics ``speed_order``, which then keeps its speed), ``course_alteration`` (rad),
+  ``game_value``, ``max_risk``,
   ``most_dangerous_target`` (Integer: slot number 1 … N, 0 = none), ``acceptable`` (Boolean),
   ``fallback_level`` (Integer: 0 acceptable strategy found, 1 fallback (a), 2 fallback (b)),
   ``decision_count`` (Integer), and for the decision log ``acceptable_all`` and
@@ -30,7 +37,9 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   strategy and against course keeping), ``chosen_by`` (Integer: index into
   :data:`navgame.models.game.CHOICES`) and per slot ``track[k].predicted_dcpa`` /
   ``.predicted_tcpa`` (the ordered strategy's DCPA and TCPA with that target keeping course; -1
-  when the slot is not a target).
+  when the slot is not a target); with ``rules = colregs`` ``rules_set_aside`` (Boolean) and per
+  slot ``track[k].encounter`` (Integer, :class:`navgame.models.colregs.Encounter`),
+  ``track[k].released`` and ``track[k].rule_set_aside`` (Boolean).
 """
 from __future__ import annotations
 
@@ -42,6 +51,7 @@ from pythonfmu.variables import Boolean, Integer
 from navgame.fmus.base import FmuInputError, NavgameSlave
 from navgame.models.game import CHOICES, FLAT_CODES, FLAT_REAL_PARAMETERS, ControllerParameters, GameController
 from navgame.models.risk import TrackedSituation
+from navgame.models.hull import IMO_STOPPING_DECELERATION
 from navgame.models.units import minutes_to_s, nm_to_m
 
 STRATEGY_PARAMETERS = (
@@ -66,11 +76,35 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
     ("advance_time", 0.0, "own ship keeps its present course this long before the new one (s)"),
     ("hysteresis", 0.0, "at fallback levels 1 and 2 the order in force is kept while still "
                         "a candidate and within this of the best distance score (m; 0, default: off)"),
+    ("own_port_max_alteration", 0.0, "largest own alteration to port (0: starboard only, the article)"),
+    ("own_min_speed", 1.0, "lowest own speed level, a fraction of reference_speed (1: constant speed)"),
+    ("own_speed_step", 0.25, "step of the own speed levels 1, 1 - step, ..., own_min_speed"),
+    ("target_min_speed", 1.0, "lowest target speed level, a fraction of its speed (1: constant)"),
+    ("target_speed_step", 0.25, "step of the target speed levels"),
+    ("speed_cost", math.radians(60.0), "manoeuvre cost of stopping, in rad of alteration "
+                                      "(orders the own strategies)"),
+    ("reference_speed", 0.0, "speed the own speed levels are fractions of (m/s); 0: the measured "
+                             "own speed, and speed_order -1 (no order) at full speed"),
+    ("speed_change_rate", IMO_STOPPING_DECELERATION, "own rate of speed change behind the delay "
+                                                       "of a speed strategy (m/s2)"),
+    ("head_on_sector", math.radians(15.0), "rules = colregs: half-width of the head-on sector (Rule 14)"),
+    ("overtaking_sector", math.radians(67.5), "rules = colregs: half-width of the stern sector (Rule 13)"),
+    ("apparent_alteration", math.radians(30.0), "rules = colregs: smallest readily apparent "
+                                                "alteration (Rule 8(b))"),
+    ("apparent_speed_reduction", 0.5, "rules = colregs: smallest readily apparent speed reduction, "
+                                      "a fraction (Rule 8(b))"),
+    ("stand_on_release_range", nm_to_m(2.0), "rules = colregs: a stand-on own ship acts inside "
+                                             "this range at the latest (Rule 17(a)(ii))"),
+    ("hold_cost", math.radians(30.0), "rules = colregs: the order in force is kept while it is safe "
+                                      "and costs at most this more than the cheapest (rad; Rule 8(b))"),
 )
 PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time": "s",
                    "decision_period": "s",
                    "decision_horizon": "s", "advance_time": "s", "reference_course": "rad",
-                   "hysteresis": "m",
+                   "hysteresis": "m", "own_port_max_alteration": "rad", "speed_cost": "rad",
+                   "reference_speed": "m/s", "speed_change_rate": "m/s2", "head_on_sector": "rad",
+                   "overtaking_sector": "rad", "apparent_alteration": "rad",
+                   "stand_on_release_range": "m", "hold_cost": "rad",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),
@@ -86,6 +120,7 @@ INTEGER_PARAMETERS = (
     ("horizon_scope", 1, "what decision_horizon applies to: 0 = pair (only strategy-target pairs "
                          "with TCPA within it constrain), 1 = target (also every approach to a "
                          "target the route meets within it; default)"),
+    ("rules", 0, "0 = article (the article's game), 1 = colregs (Rules 8, 13-17 in the decision)"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),
@@ -166,6 +201,26 @@ class GameControllerSlave(NavgameSlave):
         self.vr_chosen_by = out("chosen_by", "output", 0, kind=Integer,
                                 description="what chose the order: " + ", ".join(
                                     f"{i} {name}" for i, name in enumerate(CHOICES)))
+        self.vr_speed_order = out("speed_order", "output", -1.0, unit="m/s",
+                                  description="ordered speed, the chosen fraction of reference_speed; "
+                                              "-1 = no order (keep the speed)")
+        self.vr_rules_set_aside = out("rules_set_aside", "output", False, kind=Boolean,
+                                      description="rules = colregs: no complying strategy kept D_s, "
+                                                  "the order breaks a rule (Rule 2(b))")
+        self.vr_encounter = [out(f"track[{k}].encounter", "output", 0, kind=Integer,
+                                 description="rules = colregs: own ship's encounter with this target "
+                                             "where there is risk of collision: 0 none, 1 head-on, "
+                                             "2 crossing give-way, 3 crossing stand-on, "
+                                             "4 overtaking, 5 overtaken")
+                             for k in range(1, self.capacity + 1)]
+        self.vr_released = [out(f"track[{k}].released", "output", False, kind=Boolean,
+                                description="rules = colregs: the stand-on own ship is released "
+                                            "from this target (Rule 17(a)(ii))")
+                            for k in range(1, self.capacity + 1)]
+        self.vr_set_aside = [out(f"track[{k}].rule_set_aside", "output", False, kind=Boolean,
+                                 description="rules = colregs: the order breaks the rule towards "
+                                             "this target (Rule 2(b))")
+                             for k in range(1, self.capacity + 1)]
         self.vr_predicted = {name: [out(f"track[{k}].predicted_{name}", "output", -1.0, unit=unit,
                                         description=f"predicted {name.upper()} of the ordered "
                                                     "strategy with this target keeping course; "
@@ -226,6 +281,7 @@ class GameControllerSlave(NavgameSlave):
         ctrl = self.controller
         decision = ctrl.last_decision
         values[self.vr_course_order] = ctrl.course_order
+        values[self.vr_speed_order] = ctrl.speed_order
         values[self.vr_decision_count] = ctrl.decision_count
         if decision is None:
             return
@@ -239,6 +295,14 @@ class GameControllerSlave(NavgameSlave):
         values[self.vr_acceptable_all] = decision.acceptable_all
         values[self.vr_acceptable_keeping] = decision.acceptable_keeping
         values[self.vr_chosen_by] = CHOICES.index(decision.chosen_by)
+        values[self.vr_rules_set_aside] = bool(decision.rules_set_aside)
+        for vrs, per_target, empty in ((self.vr_encounter, decision.encounters, 0),
+                                       (self.vr_released, decision.released, False),
+                                       (self.vr_set_aside, decision.set_aside, False)):
+            for vr in vrs:
+                values[vr] = empty
+            for index, slot in enumerate((slots or ()) if per_target.size else ()):
+                values[vrs[slot]] = type(empty)(per_target[index])
         for name, predicted in (("dcpa", decision.predicted_dcpa), ("tcpa", decision.predicted_tcpa)):
             vrs = self.vr_predicted[name]
             for vr in vrs:

@@ -53,10 +53,18 @@ class ColregAssessment:
         the own ship did not alter to port by ``significant`` or more; ``None`` otherwise.
     stood_on
         Rule 17(a)(i), for ``CROSSING_STAND_ON`` and ``OVERTAKEN``: whether the course stayed
-        within ``significant`` of the course at ``first_time`` until the release range or the
-        closest approach; ``None`` otherwise.
+        within ``significant`` of the course at ``first_time``, and the speed within
+        ``significant_speed`` of the speed there, until the release or the closest approach;
+        ``None`` otherwise.
+    give_way_apparent
+        Rule 8(b), for ``HEAD_ON``, ``CROSSING_GIVE_WAY`` and ``OVERTAKING`` when the own ship
+        acted (a significant alteration or speed reduction in the window): whether its largest
+        action was readily apparent, an alteration of at least ``apparent_alteration`` or a
+        speed reduction of at least ``apparent_speed_reduction``; ``None`` otherwise.
     compliant
-        Every applicable (not ``None``) check is ``True``.
+        Every applicable (not ``None``) check of ``starboard_when_give_way``,
+        ``no_port_for_starboard_bow`` and ``stood_on`` is ``True`` (``give_way_apparent`` is
+        reported beside it).
     """
 
     encounter: Encounter
@@ -66,6 +74,7 @@ class ColregAssessment:
     no_port_for_starboard_bow: bool | None
     stood_on: bool | None
     compliant: bool
+    give_way_apparent: bool | None = None
 
 
 def _series(name: str, value, length: int) -> np.ndarray:
@@ -93,7 +102,10 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
                    assessment_range: float = DEFAULT_ASSESSMENT_RANGE,
                    stand_on_release_range: float = DEFAULT_STAND_ON_RELEASE_RANGE,
                    significant: float = math.radians(5.0),
-                   own_plan: tuple[float, float] | None = None) -> ColregAssessment:
+                   own_plan: tuple[float, float] | None = None,
+                   significant_speed: float = 0.1, apparent_alteration: float = math.radians(30.0),
+                   apparent_speed_reduction: float = 0.5,
+                   release_time: float | None = None) -> ColregAssessment:
     """Assess whether the own ship of a recorded run behaved as COLREG require against one target.
 
     Definitions (all from the recorded samples; the own ship's view):
@@ -114,22 +126,32 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
        ``own_alteration`` is the one of largest magnitude in the window. An alteration is
        *significant* when ``|alteration| >= significant`` (5 deg: Rule 8(b), large enough to be
        readily apparent).
+       The *speed reduction* at a sample is ``1 − u/u₀`` with ``u₀`` the planned speed (with
+       ``own_plan``) or the speed at ``first_time``; it is significant from
+       ``significant_speed`` (10 %). An *action* is a significant alteration or speed reduction.
     3. ``starboard_when_give_way`` (Rules 14(a), 15, 16), when the encounter is ``HEAD_ON`` or
-       ``CROSSING_GIVE_WAY``: ``True`` if the first significant alteration in the window is to
-       starboard; ``False`` if it is to port. Without a significant alteration: ``True`` if the
+       ``CROSSING_GIVE_WAY``: ``True`` if at the first action in the window the alteration is
+       not a significant one to port (a starboard alteration, or a speed reduction on the
+       course); ``False`` if it is to port. Without an action: ``True`` if the
        closest approach is still ``>= safe_distance`` (no action turned out to be needed, e.g.
        the target manoeuvred), ``False`` if not (the give-way vessel took no action, Rule 16).
        ``None`` for the other encounters (Rule 13 leaves the overtaking side free).
+       ``give_way_apparent`` (Rule 8(b)) for the give-way encounters and overtaking when the own
+       ship acted: the largest alteration in the window at least ``apparent_alteration`` or the
+       largest speed reduction at least ``apparent_speed_reduction``.
     4. ``no_port_for_starboard_bow`` (Rule 17(c), Rule 19(d)(i)), when the target is on the
        starboard bow at ``first_time`` (relative bearing in [0, 90 deg]: forward of the
        starboard beam, Rule 19(d)(i)) and the own ship is
        not overtaking it (Rule 13 and the exception of Rule 19(d)(i)): ``True`` unless some
        alteration in the window is ``<= -significant`` (to port); ``None`` otherwise.
     5. ``stood_on`` (Rule 17(a)(i)), when the encounter is ``CROSSING_STAND_ON`` or
-       ``OVERTAKEN``: ``True`` if ``|alteration| < significant`` at every window sample before
-       the range first falls to ``stand_on_release_range`` or below (from there Rule 17(a)(ii)
-       and (b) allow, and require, action); ``None`` otherwise.
-    6. ``compliant``: every check that is not ``None`` is ``True``.
+       ``OVERTAKEN``: ``True`` if ``|alteration| < significant`` and the speed reduction is below
+       ``significant_speed`` at every window sample before the release: the range first down to
+       ``stand_on_release_range``, or ``release_time`` (s) when that is earlier (the controller's
+       own release, Rule 17(a)(ii), from its decision log); from there Rule 17(a)(ii) and (b)
+       allow, and require, action. ``None`` otherwise.
+    6. ``compliant``: every check of 3–5 that is not ``None`` is ``True`` (``give_way_apparent``
+       apart).
 
     Parameters
     ----------
@@ -166,6 +188,8 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
     ('CROSSING_GIVE_WAY', 0.0, 30)
     >>> a.starboard_when_give_way, a.no_port_for_starboard_bow, a.stood_on, a.compliant
     (True, True, None, True)
+    >>> a.give_way_apparent                     # 30 deg: readily apparent (Rule 8(b))
+    True
     """
     time = np.asarray(time, dtype=float)
     if time.ndim != 1 or time.size == 0:
@@ -208,7 +232,7 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
                      other_north, other_east, other_speed, other_course)
     risk = (ref_range <= assessment_range) & (dcpa < safe_distance) & (tcpa > 0.0)
     if not risk.any():
-        return ColregAssessment(Encounter.NONE, math.nan, math.nan, None, None, None, True)
+        return ColregAssessment(Encounter.NONE, math.nan, math.nan, None, None, None, True, None)
 
     first = int(np.argmax(risk))
     closest = first + int(np.argmin(range_[first:]))
@@ -221,12 +245,23 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
     own_alteration = float(alteration[int(np.argmax(np.abs(alteration)))])
     significant_at = np.flatnonzero(np.abs(alteration) >= significant)
 
+    speed0 = float(ref_speed[first])
+    window_speed = own_speed[first:closest + 1]
+    reduction = (1.0 - window_speed / speed0) if speed0 > 0.0 else np.zeros(window_speed.size)
+    acted_at = np.flatnonzero((np.abs(alteration) >= significant) | (reduction >= significant_speed))
+
     starboard_when_give_way = None
     if encounter in (Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY):
-        if significant_at.size:
-            starboard_when_give_way = bool(alteration[significant_at[0]] > 0.0)
+        if acted_at.size:
+            starboard_when_give_way = bool(alteration[acted_at[0]] > -significant)
         else:
             starboard_when_give_way = bool(range_[closest] >= safe_distance)
+
+    give_way_apparent = None
+    if encounter in (Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKING) \
+            and acted_at.size:
+        give_way_apparent = bool(np.abs(alteration).max() >= apparent_alteration - 1e-9
+                                 or reduction.max() >= apparent_speed_reduction - 1e-9)
 
     no_port_for_starboard_bow = None
     beta, _ = relative_bearings(ref_north[first], ref_east[first], ref_course[first],
@@ -236,14 +271,21 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
 
     stood_on = None
     if encounter in (Encounter.CROSSING_STAND_ON, Encounter.OVERTAKEN):
-        released = np.flatnonzero(range_[first:closest + 1] <= stand_on_release_range)
-        bound = int(released[0]) if released.size else alteration.size
-        stood_on = bool(np.all(np.abs(alteration[:max(bound, 1)]) < significant))
+        window = slice(first, closest + 1)
+        released = range_[window] <= stand_on_release_range
+        if release_time is not None:
+            released |= time[window] >= release_time
+        released = np.flatnonzero(released)
+        bound = max(int(released[0]) if released.size else alteration.size, 1)
+        stood_on = bool(np.all(np.abs(alteration[:bound]) < significant)
+                        and np.all(reduction[:bound] < significant_speed))
 
+    # compliant keeps its meaning from before the speed and Rule 8(b) checks (the benchmark's
+    # history compares by it); give_way_apparent is reported beside it
     checks = (starboard_when_give_way, no_port_for_starboard_bow, stood_on)
     return ColregAssessment(encounter, float(time[first]), own_alteration, starboard_when_give_way,
                             no_port_for_starboard_bow, stood_on,
-                            all(check for check in checks if check is not None))
+                            all(check for check in checks if check is not None), give_way_apparent)
 
 
 def path_length(north, east) -> float:

@@ -9,10 +9,13 @@ of the equivalence of the programming problem and the game problem", 1951)::
     minimise  v   over (p, v)
     subject to  Rᵀ p <= v 1,   Σ p = 1,   p >= 0
 
-solved by HiGHS (``scipy.optimize.linprog(method="highs")``). Its dual is the maximiser's LP
+solved by HiGHS through ``highspy`` (one solver object per thread, console output off; the
+model is passed column-wise, no per-call parsing: ``scipy.optimize.linprog(method="highs")``
+runs the same solver with 1–5 ms of fixed cost per call, more than the solve itself on these
+games, docs/architecture.md §4). Its dual is the maximiser's LP
 ``max w s.t. R q >= w 1, Σ q = 1, q >= 0``, so the targets' optimal mixed strategy is read off
-the same solve: ``q = −∂v/∂b_ub``, the HiGHS marginals of the inequality constraints. One LP per
-decision gives both players' strategies ("dual linear programming", article §3.1).
+the same solve: ``q = −y``, the row duals of the inequality constraints. One LP per decision
+gives both players' strategies ("dual linear programming", article §3.1).
 
 Before the solve, columns that are weakly dominated for the maximiser (entrywise no larger than
 another column; exact duplicates keep the first) are dropped. This changes neither the value nor
@@ -81,12 +84,17 @@ subset of NG's acceptable set).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
+import threading
+
+import highspy
 import numpy as np
-from scipy.optimize import linprog
 
+from .colregs import Encounter
+from .colregs_rules import RULES, RuleConstraints, RuleParameters, own_encounters, rule_constraints
 from .risk import RiskMatrix, RiskWeights, TrackedSituation, risk_matrix
+from .hull import IMO_STOPPING_DECELERATION
 from .strategies import StrategySet, strategy_set
 from .units import minutes_to_s, nm_to_m, wrap_to_2pi
 
@@ -115,10 +123,12 @@ CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "ma
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
 GRID_TOLERANCE = 1e-6
+#: rules = "colregs": a target slower than this (m/s, 0.5 kn) is not under way: no COLREG role.
+NOT_UNDER_WAY = 0.5 * 1852.0 / 3600.0
 #: HiGHS options. Presolve only costs time on these small dense LPs (docs/measurements.md); the
 #: values agree with nashpy's support enumeration to ~1e-15 with the default feasibility
-#: tolerances either way.
-HIGHS_OPTIONS = {"presolve": False}
+#: tolerances either way. No console output: a solver in an FMU must not write to stdout.
+HIGHS_OPTIONS = {"presolve": "off", "output_flag": False}
 #: Largest number of columns for the pairwise dominance test (its cost grows as n² m).
 PAIRWISE_DOMINANCE_LIMIT = 64
 
@@ -176,22 +186,57 @@ def dominated_columns(matrix: np.ndarray) -> np.ndarray:
     return drop
 
 
+_SOLVERS = threading.local()
+
+
+def _highs() -> highspy.Highs:
+    """This thread's HiGHS instance (created once: its construction costs more than a solve)."""
+    solver = getattr(_SOLVERS, "highs", None)
+    if solver is None:
+        solver = highspy.Highs()
+        for name, value in HIGHS_OPTIONS.items():
+            solver.setOptionValue(name, value)
+        _SOLVERS.highs = solver
+    return solver
+
+
 def _solve_lp(matrix: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-    """HiGHS solve of ``min v s.t. Rᵀp <= v1, Σp = 1, p >= 0``; returns ``(v, p, q)``."""
+    """HiGHS solve of ``min v s.t. Rᵀp <= v1, Σp = 1, p >= 0``; returns ``(v, p, q)``.
+
+    Columns ``p_0 … p_{m-1}, v``; rows ``0 … n-1`` the inequalities ``Rᵀp − v <= 0``, row ``n``
+    the equality ``Σp = 1``; the constraint matrix is dense and passed column-wise.
+    """
     m, n = matrix.shape
-    c = np.zeros(m + 1)
-    c[-1] = 1.0                                                    # minimise v
-    a_ub = np.hstack([matrix.T, -np.ones((n, 1))])                  # Rᵀ p − v <= 0
-    a_eq = np.ones((1, m + 1))
-    a_eq[0, -1] = 0.0                                              # Σ p = 1
-    bounds = [(0.0, None)] * m + [(None, None)]
-    res = linprog(c, A_ub=a_ub, b_ub=np.zeros(n), A_eq=a_eq, b_eq=[1.0], bounds=bounds,
-                  method="highs", options=HIGHS_OPTIONS)
-    if res.status != 0:
-        raise GameSolveError(f"HiGHS: {res.message} (status {res.status}) on a {m} x {n} game")
-    p = _normalised(res.x[:m])
-    q = _normalised(-res.ineqlin.marginals)                        # dual: q = −∂v/∂b_ub
-    return float(res.fun), p, q
+    inf = highspy.kHighsInf
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = m + 1, n + 1
+    lp.col_cost_ = np.r_[np.zeros(m), 1.0]                        # minimise v
+    lp.col_lower_ = np.r_[np.zeros(m), -inf]
+    lp.col_upper_ = np.full(m + 1, inf)
+    lp.row_lower_ = np.r_[np.full(n, -inf), 1.0]
+    lp.row_upper_ = np.r_[np.zeros(n), 1.0]
+    columns = np.empty((m + 1, n + 1))                             # column j: its n + 1 entries
+    columns[:m, :n] = matrix
+    columns[:m, n] = 1.0
+    columns[m, :n] = -1.0
+    columns[m, n] = 0.0
+    a = lp.a_matrix_
+    a.format_ = highspy.MatrixFormat.kColwise
+    a.num_col_, a.num_row_ = m + 1, n + 1
+    a.start_ = np.arange(m + 2, dtype=np.int32) * (n + 1)
+    a.index_ = np.tile(np.arange(n + 1, dtype=np.int32), m + 1)
+    a.value_ = columns.ravel()
+    solver = _highs()
+    solver.passModel(lp)
+    solver.run()
+    status = solver.getModelStatus()
+    if status != highspy.HighsModelStatus.kOptimal:
+        raise GameSolveError(f"HiGHS: {solver.modelStatusToString(status)} on a {m} x {n} game")
+    solution = solver.getSolution()
+    x = np.asarray(solution.col_value)
+    p = _normalised(x[:m])
+    q = _normalised(-np.asarray(solution.row_dual)[:n])            # dual: q = −∂v/∂b
+    return float(x[m]) + 0.0, p, q                                # + 0.0: no -0.0
 
 
 def _normalised(weights: np.ndarray) -> np.ndarray:
@@ -442,6 +487,13 @@ def candidate_rows(algorithm: str, acceptable_all: np.ndarray,
     return np.ones_like(acceptable_keeping), 2
 
 
+def fewest_broken(rows: np.ndarray, broken: np.ndarray) -> np.ndarray:
+    """Of the ``rows`` (mask), those that break the fewest targets' rules (Rule 2(b))."""
+    if not rows.any():
+        return rows
+    return rows & (broken == broken[rows].min())
+
+
 # -- parameters and result -------------------------------------------------------------------
 @dataclass(frozen=True)
 class ControllerParameters:
@@ -487,6 +539,17 @@ class ControllerParameters:
         its distance score is within this (m) of the best (:func:`_held`, ``chosen_by =
         "held"``). Default 0, off: at 0.1 nm it fixed one COLREG run of the encounter benchmark
         and let an adversarial target collide in four more (docs/safe_game_control.md).
+    reference_speed
+        ``u_ref`` (m/s): own speed strategies are fractions of it, and ``speed_order`` is the
+        chosen fraction of it; 0 (default) takes the measured own speed for the risk matrix and
+        orders no speed (the article's constant-speed ship).
+    speed_change_rate
+        The own ship's rate of speed change (m/s², default the IMO stopping deceleration of
+        :mod:`navgame.models.ship`) behind the equivalent delay of a speed strategy
+        (:func:`navgame.models.risk.own_speed_lag`).
+    rules
+        ``"article"`` (default: the article's game, no rules) or ``"colregs"``: the Rules in the
+        decision (:mod:`navgame.models.colregs_rules`), with ``colregs`` its parameters.
     """
 
     algorithm: str = "G"
@@ -504,6 +567,10 @@ class ControllerParameters:
     reference_course: float = 0.0
     advance_time: float = 0.0
     hysteresis: float = 0.0
+    reference_speed: float = 0.0
+    speed_change_rate: float = IMO_STOPPING_DECELERATION
+    rules: str = "article"
+    colregs: RuleParameters = field(default_factory=RuleParameters)
 
     def __post_init__(self):
         if self.algorithm not in ALGORITHMS:
@@ -528,6 +595,12 @@ class ControllerParameters:
             raise ValueError(f"advance_time = {self.advance_time!r} must be finite and >= 0")
         if not (math.isfinite(self.hysteresis) and self.hysteresis >= 0.0):
             raise ValueError(f"hysteresis = {self.hysteresis!r} must be finite and >= 0")
+        if not (math.isfinite(self.reference_speed) and self.reference_speed >= 0.0):
+            raise ValueError(f"reference_speed = {self.reference_speed!r} must be finite and >= 0")
+        if not (math.isfinite(self.speed_change_rate) and self.speed_change_rate > 0.0):
+            raise ValueError(f"speed_change_rate = {self.speed_change_rate!r} must be finite and > 0")
+        if self.rules not in RULES:
+            raise ValueError(f"rules = {self.rules!r} must be one of {RULES}")
 
     @property
     def course_keeping_only(self) -> bool:
@@ -552,10 +625,20 @@ class ControllerParameters:
         real = {name: float(values[name]) for name in FLAT_REAL_PARAMETERS}
         return cls(
             algorithm=codes["algorithm"], selection=codes["selection"], fallback=codes["fallback"],
-            hedge=codes["hedge"], horizon_scope=codes["horizon_scope"],
+            hedge=codes["hedge"], horizon_scope=codes["horizon_scope"], rules=codes["rules"],
             strategies=StrategySet(real["own_max_alteration"], real["own_alteration_step"],
                                    real["target_max_alteration"], real["target_alteration_step"],
-                                   strategy_name),
+                                   strategy_name,
+                                   own_port_max_alteration=real["own_port_max_alteration"],
+                                   own_min_speed=real["own_min_speed"],
+                                   own_speed_step=real["own_speed_step"],
+                                   target_min_speed=real["target_min_speed"],
+                                   target_speed_step=real["target_speed_step"],
+                                   speed_cost=real["speed_cost"]),
+            reference_speed=real["reference_speed"], speed_change_rate=real["speed_change_rate"],
+            colregs=RuleParameters(real["head_on_sector"], real["overtaking_sector"],
+                                   real["apparent_alteration"], real["apparent_speed_reduction"],
+                                   real["stand_on_release_range"], real["hold_cost"]),
             safe_distance=real["safe_distance"], safe_distance_margin=real["safe_distance_margin"],
             safe_time=real["safe_time"],
             weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
@@ -566,13 +649,17 @@ class ControllerParameters:
 
 #: The flat form's integer parameters: name -> the choices its code indexes.
 FLAT_CODES = {"algorithm": ALGORITHMS, "selection": SELECTIONS, "fallback": FALLBACKS,
-              "hedge": HEDGES, "horizon_scope": HORIZON_SCOPES}
+              "hedge": HEDGES, "horizon_scope": HORIZON_SCOPES, "rules": RULES}
 #: The flat form's real parameters (SI), in the GameController FMU's order.
 FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max_alteration",
                         "target_alteration_step", "safe_distance", "safe_distance_margin",
                         "safe_time", "weight_distance", "weight_time", "weight_range",
                         "decision_period", "decision_horizon", "reference_course",
-                        "advance_time", "hysteresis")
+                        "advance_time", "hysteresis", "own_port_max_alteration", "own_min_speed",
+                        "own_speed_step", "target_min_speed", "target_speed_step", "speed_cost",
+                        "reference_speed", "speed_change_rate", "head_on_sector",
+                        "overtaking_sector", "apparent_alteration", "apparent_speed_reduction",
+                        "stand_on_release_range", "hold_cost")
 
 
 def flat_code(name: str, choice: str) -> int:
@@ -618,6 +705,19 @@ class Decision:
         (K,) DCPA (m) and TCPA (s) of the chosen strategy with each target keeping course.
     chosen_by
         What chose the strategy, one of :data:`CHOICES`.
+    speed_factor
+        Chosen speed fraction ``f`` of the reference speed (1: keep the speed).
+    speed_order
+        Ordered speed (m/s): ``f · u_ref``; with no reference speed -1 ("no order") at ``f = 1``,
+        else ``f`` times the measured own speed.
+    encounters, released, set_aside
+        With ``rules = "colregs"``, per target (K,): the own ship's encounter with it where there
+        is risk of collision (:class:`navgame.models.colregs.Encounter` codes, 0 elsewhere),
+        whether a stand-on own ship is released from it, and whether the chosen strategy
+        breaks the rule towards it (Rule 2(b)); empty with ``rules = "article"``.
+    rules_set_aside
+        Whether no strategy complying with every rule kept D_s, so that the chosen one breaks
+        some (the ``set_aside`` targets').
     """
 
     course_alteration: float
@@ -636,6 +736,12 @@ class Decision:
     predicted_dcpa: np.ndarray = field(default_factory=lambda: _readonly(np.zeros(0)))
     predicted_tcpa: np.ndarray = field(default_factory=lambda: _readonly(np.zeros(0)))
     chosen_by: str = "no-threat"
+    speed_factor: float = 1.0
+    speed_order: float = -1.0
+    encounters: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int8))
+    released: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    set_aside: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    rules_set_aside: bool = False
 
 
 # -- one decision ------------------------------------------------------------------------------
@@ -649,7 +755,8 @@ def _no_threat_decision(params: ControllerParameters) -> Decision:
                     strategy_index=0, game_value=0.0, own_strategy=_readonly(own),
                     target_strategy=_readonly(np.zeros((0, columns))), max_risk=0.0,
                     most_dangerous=None, acceptable=True, fallback_level=0,
-                    candidates=np.ones(own_count, dtype=bool))
+                    candidates=np.ones(own_count, dtype=bool),
+                    speed_order=params.reference_speed or -1.0)
 
 
 def _held(matrix: RiskMatrix, params: ControllerParameters, chosen: int, chosen_by: str,
@@ -697,15 +804,91 @@ def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: in
     return pure_strategy(own, candidates), "game"
 
 
-def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None = None) -> Decision:
+def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None = None,
+           constraints: RuleConstraints | None = None) -> Decision:
     """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4); ``previous`` is
-    the row of the order in force (for the hysteresis of the fallback levels), None at the first."""
+    the row of the order in force (for the hysteresis of the fallback levels), None at the first.
+
+    With ``constraints`` (``rules = "colregs"``, :mod:`navgame.models.colregs_rules`) the
+    decision is first taken among the complying own strategies, on the matrix the rules assume
+    (:func:`assumed_by_rules`); when none of them is acceptable even against course keeping,
+    Rule 2(b): among all strategies, the acceptable ones that break the fewest rules.
+    """
+    if constraints is None:
+        return _choose(matrix, params, previous, matrix, None)
+    complying = constraints.complying_rows
+    decision = _choose(assumed_by_rules(matrix, constraints), params, previous, matrix, complying)
+    decision = _held_in_force(decision, params, constraints.held_row,
+                              assumed_by_rules(matrix, constraints), matrix)
+    set_aside = decision.fallback_level == 2 or not complying[decision.strategy_index]
+    if set_aside:
+        decision = _choose(matrix, params, previous, matrix, None, constraints.broken_rules())
+    return replace(decision, encounters=_readonly_codes(constraints.encounters),
+                   released=constraints.released.copy(),
+                   set_aside=~constraints.row_complies[decision.strategy_index],
+                   rules_set_aside=bool(set_aside))
+
+
+def _held_in_force(decision: Decision, params: ControllerParameters, held: int,
+                   assumed: RiskMatrix, reported: RiskMatrix) -> Decision:
+    """Rule 8(b), no succession of small alterations: at level 0 of ``min-deviation``, keep the
+    order in force when it is still a candidate and costs at most ``hold_cost`` more than the
+    cheapest candidate (:mod:`navgame.models.colregs_rules`)."""
+    if decision.fallback_level != 0 or params.selection != "min-deviation" \
+            or held == decision.strategy_index or not decision.candidates[held]:
+        return decision
+    cost = params.strategies.own_costs
+    if cost[held] > cost[decision.strategy_index] + params.colregs.hold_cost + 1e-9:
+        return decision
+    alteration = float(params.strategies.own_alterations[held])
+    factor = float(params.strategies.own_speed_factors[held])
+    game = assumed.game_matrix(params.course_keeping_only)
+    column = int(np.argmax(game[held]))
+    j0 = reported.course_keeping_index
+    return replace(decision, strategy_index=held, course_alteration=alteration,
+                   course_order=wrap_to_2pi(params.reference_course + alteration),
+                   speed_factor=factor, chosen_by="held",
+                   speed_order=factor * params.reference_speed if params.reference_speed > 0.0 else -1.0,
+                   max_risk=float(game[held, column]),
+                   most_dangerous=assumed.column_target(column, params.course_keeping_only),
+                   predicted_dcpa=_readonly(reported.dcpa[held, :, j0]),
+                   predicted_tcpa=_readonly(reported.tcpa[held, :, j0]))
+
+
+def _readonly_codes(codes: np.ndarray) -> np.ndarray:
+    codes = np.array(codes, dtype=np.int8)
+    codes.flags.writeable = False
+    return codes
+
+
+def assumed_by_rules(matrix: RiskMatrix, constraints: RuleConstraints) -> RiskMatrix:
+    """The risk matrix as the rules assume it: a target strategy the rules do not assume has risk
+    0 (the maximiser drops it, :func:`dominated_columns`) and, like every strategy of a target
+    that does not constrain (a stand-on own ship not yet released), DCPA = inf (it never makes
+    an own strategy unacceptable)."""
+    ignored = ~constraints.column_assumed[None, :, :]
+    unconstrained = ~constraints.constrains[None, :, None]
+    return replace(matrix, risk=np.where(ignored, 0.0, matrix.risk),
+                   dcpa=np.where(ignored | unconstrained, np.inf, matrix.dcpa))
+
+
+def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
+            reported: RiskMatrix, allowed: np.ndarray | None,
+            broken: np.ndarray | None = None) -> Decision:
+    """:func:`choose` on ``matrix`` among the ``allowed`` rows (all when None), preferring at
+    each level the rows with the fewest ``broken`` rules; ``reported`` gives the predicted
+    DCPA/TCPA of the log."""
     keeping_only = params.course_keeping_only
     ds, margin, horizon = params.safe_distance, params.safe_distance_margin, params.decision_horizon
     scope = params.horizon_scope
     acceptable_keeping = acceptable_strategies(matrix, ds, horizon, True, margin, scope)
     acceptable_all = (acceptable_keeping if keeping_only else acceptable_strategies(
         matrix, ds, horizon, False, margin, scope))
+    if allowed is not None:
+        acceptable_keeping, acceptable_all = acceptable_keeping & allowed, acceptable_all & allowed
+    if broken is not None:
+        acceptable_keeping, acceptable_all = (fewest_broken(acceptable_keeping, broken),
+                                              fewest_broken(acceptable_all, broken))
     candidates, level = candidate_rows(params.algorithm, acceptable_all, acceptable_keeping)
     game = matrix.game_matrix(keeping_only)
     rows = np.flatnonzero(candidates)
@@ -718,6 +901,7 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
         chosen, chosen_by = _held(matrix, params, chosen, chosen_by, previous, candidates)
     column = int(np.argmax(game[chosen]))
     alteration = float(matrix.own_alterations[chosen])
+    factor = 1.0 if matrix.own_speed_factors is None else float(matrix.own_speed_factors[chosen])
     j0 = matrix.course_keeping_index
     return Decision(course_alteration=alteration,
                     course_order=wrap_to_2pi(params.reference_course + alteration),
@@ -731,25 +915,107 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
                     candidates=np.array(candidates, dtype=bool),
                     acceptable_all=int(np.count_nonzero(acceptable_all)),
                     acceptable_keeping=int(np.count_nonzero(acceptable_keeping)),
-                    predicted_dcpa=_readonly(matrix.dcpa[chosen, :, j0]),
-                    predicted_tcpa=_readonly(matrix.tcpa[chosen, :, j0]),
-                    chosen_by=chosen_by)
+                    predicted_dcpa=_readonly(reported.dcpa[chosen, :, j0]),
+                    predicted_tcpa=_readonly(reported.tcpa[chosen, :, j0]),
+                    chosen_by=chosen_by, speed_factor=factor,
+                    speed_order=factor * params.reference_speed if params.reference_speed > 0.0
+                    else -1.0)
+
+
+def _risk_matrix(situation: TrackedSituation, params: ControllerParameters,
+                 extra_advance: float = 0.0) -> RiskMatrix:
+    return risk_matrix(situation, params.strategies, params.reference_course,
+                       params.safe_distance, params.safe_time, params.weights,
+                       params.advance_time + extra_advance, params.reference_speed,
+                       params.speed_change_rate)
+
+
+def _subset(situation: TrackedSituation, targets: np.ndarray) -> TrackedSituation:
+    return TrackedSituation(situation.own_north, situation.own_east, situation.own_speed,
+                            situation.own_course, situation.target_north[targets],
+                            situation.target_east[targets], situation.target_speed[targets],
+                            situation.target_course[targets])
+
+
+def colregs_constraints(situation: TrackedSituation, params: ControllerParameters,
+                        matrix: RiskMatrix, held_row: int) -> RuleConstraints:
+    """What the Rules allow at this decision (:mod:`navgame.models.colregs_rules`).
+
+    Risk of collision with target k (Rule 7): DCPA < D_s (+ margin) and 0 < TCPA <= horizon with
+    the target keeping course, on the order in force or on the route (so that a give-way action
+    is kept until the route is clear, Rule 8(d)). The encounter is classified with the own ship
+    on its route, and a target slower than :data:`NOT_UNDER_WAY` has no role. A stand-on own ship is released from target k
+    inside ``stand_on_release_range``, or when, after holding its order for one more decision
+    period, no own strategy would keep D_s from k keeping course (Rule 17(a)(ii), (b)).
+    """
+    rules = params.colregs
+    j0 = matrix.course_keeping_index
+    required = params.safe_distance + params.safe_distance_margin
+    dcpa, tcpa = matrix.dcpa[:, :, j0], matrix.tcpa[:, :, j0]
+    risky = (dcpa < required) & (tcpa > 0.0) & (tcpa <= params.decision_horizon)
+    at_risk = risky[held_row] | risky[0]
+    # classified from the own ship's route (reference course and speed), not its avoiding
+    # course: a role taken when the encounter begins does not flip as the own ship turns away
+    # (so the compliance assessment reads the encounter, from the own ship's plan)
+    encounters = own_encounters(situation.own_north, situation.own_east, params.reference_course,
+                                params.reference_speed or situation.own_speed,
+                                situation.target_north, situation.target_east,
+                                situation.target_course, situation.target_speed, rules)
+    # a vessel not making way has no stand-on or give-way role (Rules 13-15 are between vessels
+    # under way): it only constrains the own ship's safety
+    encounters = np.where(situation.target_speed < NOT_UNDER_WAY, int(Encounter.NONE), encounters)
+    stand_on = at_risk & np.isin(encounters, (int(Encounter.CROSSING_STAND_ON), int(Encounter.OVERTAKEN)))
+    released = stand_on & (situation.ranges <= rules.stand_on_release_range)
+    waiting = np.flatnonzero(stand_on & ~released)
+    if waiting.size:
+        later = _risk_matrix(_subset(situation, waiting), params, params.decision_period)
+        # the strategies a released ship may take: not to port of its order for a crossing
+        # vessel on its port side (Rule 17(c)), any for an overtaking one
+        not_to_port = matrix.own_alterations >= matrix.own_alterations[held_row] - 1e-9
+        crossing = encounters[waiting] == int(Encounter.CROSSING_STAND_ON)
+        allowed = np.where(crossing[None, :], not_to_port[:, None], True)
+        released[waiting] = ~acceptable_per_target(later, params, allowed)
+    return rule_constraints(encounters, at_risk, released, matrix.own_alterations,
+                            matrix.own_speed_factors, held_row, matrix.target_alterations,
+                            matrix.target_speed_factors, j0, rules)
+
+
+def acceptable_per_target(matrix: RiskMatrix, params: ControllerParameters,
+                          allowed: np.ndarray | None = None) -> np.ndarray:
+    """(K,) whether some own strategy (of those ``allowed``, (I, K)) keeps D_s (+ margin) from
+    target k keeping course."""
+    j0 = matrix.course_keeping_index
+    dcpa, tcpa = matrix.dcpa[:, :, j0], matrix.tcpa[:, :, j0]
+    constraining = constraining_pairs(tcpa, params.decision_horizon, params.horizon_scope)
+    required = np.where(tcpa > 0.0, params.safe_distance + params.safe_distance_margin,
+                        params.safe_distance)
+    keeps = ~constraining | (dcpa >= required)
+    if allowed is not None:
+        keeps &= allowed
+    return keeps.any(axis=0)
 
 
 def decide(situation: TrackedSituation, params: ControllerParameters,
-           previous: int | None = None) -> Decision:
+           previous: int | None = None, held_row: int | None = None) -> Decision:
     """One decision of game (G) or non-game (NG) control from the tracked situation.
 
     Builds the risk matrix (eq. 6), the acceptable set, solves the game (eq. 7; eq. 8 for NG)
     and applies the selection rule; see the module docstring. ``previous``: the strategy row of
-    the order in force, for the hysteresis of the fallback levels (None: no hysteresis).
+    the order in force, for the hysteresis of the fallback levels (None: no hysteresis);
+    ``held_row``: the row of the order in force for the Rules ("keep course and speed"; None:
+    ``previous``, else the route).
     """
     if situation.target_count == 0:
         return _no_threat_decision(params)
-    matrix = risk_matrix(situation, params.strategies, params.reference_course,
-                         params.safe_distance, params.safe_time, params.weights,
-                         params.advance_time)
-    return choose(matrix, params, previous)
+    matrix = _risk_matrix(situation, params)
+    if params.rules == "article":
+        decision = choose(matrix, params, previous)
+    else:
+        held = held_row if held_row is not None else (previous if previous is not None else 0)
+        decision = choose(matrix, params, previous, colregs_constraints(situation, params, matrix, held))
+    if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
+        decision = replace(decision, speed_order=decision.speed_factor * situation.own_speed)
+    return decision
 
 
 # -- multi-stage controller ----------------------------------------------------------------------
@@ -786,6 +1052,14 @@ class GameController:
             return wrap_to_2pi(self.params.reference_course)
         return self.last_decision.course_order
 
+    @property
+    def speed_order(self) -> float:
+        """The speed order (m/s) in force; -1 ("no order") until a decision orders a speed with
+        no reference speed set, the reference speed before the first decision otherwise."""
+        if self.last_decision is None:
+            return self.params.reference_speed or -1.0
+        return self.last_decision.speed_order
+
     def update(self, time: float, situation: TrackedSituation) -> Decision | None:
         """Decide if a decision is due at ``time``; returns the new decision or ``None`` (hold)."""
         if not self.is_due(time):
@@ -794,7 +1068,8 @@ class GameController:
             self.anchor_time = float(time)
         held = self.last_decision is not None and self.last_decision.chosen_by != "no-threat"
         previous = self.last_decision.strategy_index if held else None
-        self.last_decision = decide(situation, self.params, previous)
+        in_force = 0 if self.last_decision is None else self.last_decision.strategy_index
+        self.last_decision = decide(situation, self.params, previous, in_force)
         self.decision_count += 1
         period = self.params.decision_period
         periods_done = math.floor((time - self.anchor_time) / period + GRID_TOLERANCE)

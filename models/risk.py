@@ -153,6 +153,8 @@ class RiskMatrix:
     own_alterations: np.ndarray
     target_alterations: np.ndarray
     course_keeping_index: int
+    own_speed_factors: np.ndarray | None = None
+    target_speed_factors: np.ndarray | None = None
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -190,9 +192,24 @@ def _cpa_with_advance(rel_north, rel_east, own_v_now, own_v_new, target_v, advan
     return np.where(first, d1, d2), np.where(first, t1, advance_time + t2)
 
 
+def own_speed_lag(speeds: np.ndarray, present_speed: float, speed_change_rate: float) -> np.ndarray:
+    """Equivalent advance time (s) of a speed change: ``|u_i − u| / (2 a)``.
+
+    A ship that changes speed from ``u`` to ``u_i`` at the constant rate ``a`` (m/s²) is, once
+    at ``u_i``, exactly where it would be had it kept ``u`` for ``|u_i − u|/(2a)`` and then
+    jumped to ``u_i`` (the area under the speed ramp). The surge response of
+    :mod:`navgame.models.ship` is rate-limited at this rate over most of a large change.
+
+    >>> own_speed_lag(np.array([6.0, 3.0]), 6.0, 0.01).tolist()
+    [0.0, 150.0]
+    """
+    return np.abs(speeds - present_speed) / (2.0 * speed_change_rate)
+
+
 def risk_matrix(situation: TrackedSituation, strategies: StrategySet, reference_course: float,
                 safe_distance: float, safe_time: float, weights: RiskWeights = RiskWeights(),
-                advance_time: float = 0.0) -> RiskMatrix:
+                advance_time: float = 0.0, reference_speed: float = 0.0,
+                speed_change_rate: float = 0.0123) -> RiskMatrix:
     """The risk matrix ``R[r_k(Δψ₀ⁱ, Δψₖʲ)]`` of one decision (Lisowski 2023, §3.1, eq. 6).
 
     Parameters
@@ -222,17 +239,26 @@ def risk_matrix(situation: TrackedSituation, strategies: StrategySet, reference_
     """
     if not (math.isfinite(advance_time) and advance_time >= 0.0):
         raise ValueError(f"advance_time = {advance_time!r} s must be finite and >= 0")
+    if not (math.isfinite(reference_speed) and reference_speed >= 0.0):
+        raise ValueError(f"reference_speed = {reference_speed!r} m/s must be finite and >= 0")
+    if not (math.isfinite(speed_change_rate) and speed_change_rate > 0.0):
+        raise ValueError(f"speed_change_rate = {speed_change_rate!r} m/s2 must be finite and > 0")
+    own_factors = strategies.own_speed_factors
+    target_factors = strategies.target_speed_factors
     own_course = reference_course + strategies.own_alterations[:, None, None]           # (I,1,1)
+    own_speed = (reference_speed or situation.own_speed) * own_factors[:, None, None]
     target_course = (situation.target_course[None, :, None]
                      + strategies.target_alterations[None, None, :])                    # (1,K,J)
-    own_v = velocity(situation.own_speed, own_course)
-    target_v = velocity(situation.target_speed[None, :, None], target_course)
+    own_v = velocity(own_speed, own_course)
+    target_v = velocity(situation.target_speed[None, :, None] * target_factors[None, None, :],
+                        target_course)
     rel_north = (situation.target_north - situation.own_north)[None, :, None]          # (1,K,1)
     rel_east = (situation.target_east - situation.own_east)[None, :, None]
-    if advance_time > 0.0:
+    lag = own_speed_lag(own_speed, situation.own_speed, speed_change_rate)
+    if advance_time > 0.0 or lag.any():
         own_v_now = velocity(situation.own_speed, situation.own_course)
         dcpa, tcpa = _cpa_with_advance(rel_north, rel_east, own_v_now, own_v, target_v,
-                                       advance_time)
+                                       advance_time + lag)
     else:
         dcpa, tcpa = dcpa_tcpa(rel_north, rel_east, target_v[0] - own_v[0],
                                target_v[1] - own_v[1])
@@ -241,4 +267,5 @@ def risk_matrix(situation: TrackedSituation, strategies: StrategySet, reference_
     return RiskMatrix(risk=risk, dcpa=dcpa, tcpa=tcpa, ranges=ranges,
                       own_alterations=strategies.own_alterations,
                       target_alterations=strategies.target_alterations,
-                      course_keeping_index=strategies.course_keeping_index)
+                      course_keeping_index=strategies.course_keeping_index,
+                      own_speed_factors=own_factors, target_speed_factors=target_factors)

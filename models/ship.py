@@ -50,12 +50,10 @@ import math
 from dataclasses import dataclass, replace
 
 from .autopilot import AutopilotDesign, design_course_autopilot
+from .hull import (IMO_STOPPING_DECELERATION, MARINER_GAIN, MARINER_LENGTH, MARINER_SPEED,
+                   MARINER_SURGE_TIME_CONSTANT_NONDIM, MARINER_TIME_CONSTANT)
 from .units import knots_to_mps, wrap_to_2pi, wrap_to_pi
 
-MARINER_GAIN = 0.185            # K, 1/s
-MARINER_TIME_CONSTANT = 107.3   # T, s
-MARINER_SPEED = 7.72            # U, m/s
-MARINER_LENGTH = 160.93         # L, m
 MARINER_GAIN_NONDIM = MARINER_GAIN * MARINER_LENGTH / MARINER_SPEED              # K' = K L / U
 MARINER_TIME_CONSTANT_NONDIM = MARINER_TIME_CONSTANT * MARINER_SPEED / MARINER_LENGTH  # T' = T U / L
 
@@ -63,10 +61,8 @@ DEFAULT_RUDDER_LIMIT = math.radians(35.0)
 DEFAULT_RUDDER_RATE_LIMIT = math.radians(2.32)
 #: Below this speed a ship has no steerage way: it keeps its heading (docs/architecture.md §4).
 STEERAGE_SPEED = knots_to_mps(0.5)
-#: Non-dimensional surge time constant ``(m' − X'_u̇)/(−X'_u)`` of the Mariner (module docstring).
-MARINER_SURGE_TIME_CONSTANT_NONDIM = (798e-5 + 42e-5) / 184e-5
 #: Mean deceleration (m/s²) of the IMO stopping criterion, 15 L from 15 kn (module docstring).
-DEFAULT_DECELERATION_LIMIT = 7.7175 ** 2 / (2.0 * 15.0 * MARINER_LENGTH)
+DEFAULT_DECELERATION_LIMIT = IMO_STOPPING_DECELERATION
 DEFAULT_ACCELERATION_LIMIT = DEFAULT_DECELERATION_LIMIT
 #: A speed within this (m/s, 0.002 kn) of its order has settled on it (the first-order response
 #: would approach it for ever; 12 -> 6 kn settles in about 17 min).

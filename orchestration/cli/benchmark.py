@@ -30,6 +30,10 @@ def register(subparsers) -> None:
     p.add_argument("--behaviours", type=comma_list, default=BEHAVIOURS,
                    help=f"comma-separated subset of {','.join(BEHAVIOURS)}")
     p.add_argument("--algorithms", type=comma_list, default=("G", "NG"), help="G,NG (default both)")
+    p.add_argument("--rules", type=comma_list, default=("article",),
+                   help="article,colregs: how the controllers read the Rules; every run is repeated "
+                        "per entry, colregs runs over the 'colregs' action space (both sides and "
+                        "speed) and are reported as G-colregs, NG-colregs (default article)")
     add_sweep_options(p)
     p.add_argument("--fallback", choices=FALLBACKS, default="time-ordered",
                    help="the own ship's fallback (b) when no strategy is acceptable even against "
@@ -89,7 +93,8 @@ def cmd_benchmark(args) -> int:
                              seeds=_seeds(args.seeds), retries=args.retries, fallback=args.fallback,
                              hedge=args.hedge, horizon_scope=args.horizon_scope,
                              oracle_behaviours=() if args.oracle == ("none",) else tuple(args.oracle),
-                             oracle_start_s=args.oracle_start)
+                             oracle_start_s=args.oracle_start,
+                             rules=tuple(dict.fromkeys(args.rules)))
     situations = selected_situations(args.situation_set, args.families)
     result = run_benchmark(situations, args.out, config, scheduler=args.scheduler,
                            workers=args.workers, label=args.situation_set,

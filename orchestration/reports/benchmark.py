@@ -21,8 +21,14 @@ __all__ = ["CHECKS", "FIGURES", "aggregate", "aggregate_table", "findings", "ora
            "table_csv", "write_figures", "write_report"]
 
 CHECKS = (("starboard_when_give_way", "give-way: starboard"),
+          ("give_way_apparent", "give-way: readily apparent (Rule 8(b))"),
           ("no_port_for_starboard_bow", "no port for a ship on the starboard bow"),
-          ("stood_on", "stand-on: kept course"))
+          ("stood_on", "stand-on: kept course and speed until released"))
+
+
+def _label_pairs(algorithms) -> list[tuple[str, str]]:
+    """The (G, NG) controller label pairs present: ("G", "NG"), ("G-colregs", "NG-colregs")."""
+    return [(g, "NG" + g[1:]) for g in algorithms if g.startswith("G") and "NG" + g[1:] in algorithms]
 FIGURES = ("figure_safety.png", "figure_min_distance.png", "figure_cost.png")
 
 
@@ -81,8 +87,9 @@ def aggregate(records, behaviour: str, algorithm: str, clear_start: set | None =
         "time_lost_mean_s": _mean(r.get("time_lost_s") for r in done),
     }
     for key, _ in CHECKS:
-        applicable = sum(r["colregs"][key]["applicable"] for r in done if "colregs" in r)
-        passed = sum(r["colregs"][key]["passed"] for r in done if "colregs" in r)
+        counted = [r["colregs"][key] for r in done if key in r.get("colregs", {})]
+        applicable = sum(c["applicable"] for c in counted)
+        passed = sum(c["passed"] for c in counted)
         result[f"{key}_applicable"] = applicable
         result[f"{key}_rate"] = passed / applicable if applicable else math.nan
     assessed = sum(r["colregs"]["assessed"] for r in done if "colregs" in r)
@@ -96,13 +103,15 @@ def aggregate_table(records, behaviours, algorithms, clear_start: set | None = N
     return [aggregate(records, b, a, clear_start) for b in behaviours for a in algorithms]
 
 
-def paired(records, behaviour: str) -> dict:
-    """G against NG on the same situations and seeds under ``behaviour`` (both runs complete)."""
+def paired(records, behaviour: str, labels: tuple[str, str] = ("G", "NG")) -> dict:
+    """G against NG (``labels``: their controller labels) on the same situations and seeds under
+    ``behaviour`` (both runs complete)."""
+    g_label, ng_label = labels
     by = {}
     for r in _complete(records):
         if r["behaviour"] == behaviour:
             by.setdefault((r["situation"], r.get("seed", 1)), {})[r["algorithm"]] = r
-    pairs = [(v["G"], v["NG"]) for v in by.values() if "G" in v and "NG" in v]
+    pairs = [(v[g_label], v[ng_label]) for v in by.values() if g_label in v and ng_label in v]
     if not pairs:
         return {"pairs": 0}
     dmin = np.array([g["min_distance_nm"] - n["min_distance_nm"] for g, n in pairs])
@@ -127,12 +136,15 @@ def _num(x, digits=2) -> str:
     return "–" if x is None or not math.isfinite(x) else f"{x:.{digits}f}"
 
 
-def findings(table: list[dict], pairs: dict[str, dict]) -> list[str]:
-    """Plain sentences of what the measurements show, per behaviour, whichever way they go."""
+def findings(table: list[dict], pairs: dict, labels: tuple[str, str] = ("G", "NG")) -> list[str]:
+    """Plain sentences of what the measurements show, per behaviour, whichever way they go, for
+    the G and NG of ``labels``; ``pairs`` maps behaviour to :func:`paired` of those labels."""
     cells = {(c["behaviour"], c["algorithm"]): c for c in table}
     lines = []
+    g_label, ng_label = labels
+    rules = "" if g_label == "G" else f" ({g_label[2:]} rules)"
     for behaviour in dict.fromkeys(c["behaviour"] for c in table):
-        g, ng = cells.get((behaviour, "G")), cells.get((behaviour, "NG"))
+        g, ng = cells.get((behaviour, g_label)), cells.get((behaviour, ng_label))
         if not g or not ng or not g["complete"] or not ng["complete"]:
             continue
         p = pairs.get(behaviour, {})
@@ -143,7 +155,7 @@ def findings(table: list[dict], pairs: dict[str, dict]) -> list[str]:
             dv = g["violation_rate"] - ng["violation_rate"]
         verdict = ("G is safer" if dv < 0 else "G is less safe" if dv > 0
                    else "G and NG are equally safe by this measure")
-        text = (f"**{behaviour}**: {verdict}: D_s violated in {_pct(g['violation_rate'])} of G runs "
+        text = (f"**{behaviour}**{rules}: {verdict}: D_s violated in {_pct(g['violation_rate'])} of G runs "
                 f"against {_pct(ng['violation_rate'])} of NG runs ({_pct(g['violation_rate_clear_start'])} "
                 f"against {_pct(ng['violation_rate_clear_start'])} of the {g['clear_start_runs']} situations "
                 f"that start clear of D_s); collisions (< 0.1 nm) "
@@ -294,31 +306,37 @@ def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | No
     An oracle record with a ``seed`` (random targets) judges the runs of that seed only; one
     without judges every seed. ``situations`` and ``oracle_keeps_clear`` count oracle records
     (situations, or situation-seeds)."""
-    keeps = {(o["situation"], o["behaviour"], o.get("seed")): bool(o["keeps_clear"]) for o in oracles}
+    keeps = {(o["situation"], o["behaviour"], o.get("seed"), o.get("action_space")): bool(o["keeps_clear"])
+             for o in oracles}
+
+    def space_of(algorithm):
+        return None if "-" not in algorithm else algorithm.split("-", 1)[1]
 
     def oracle_of(run):
-        return keeps.get((run["situation"], run["behaviour"], run.get("seed")),
-                         keeps.get((run["situation"], run["behaviour"], None)))
+        space = space_of(run["algorithm"])
+        return keeps.get((run["situation"], run["behaviour"], run.get("seed"), space),
+                         keeps.get((run["situation"], run["behaviour"], None, space)))
 
     rows = []
     for behaviour in behaviours:
-        units = {(s, seed) for s, b, seed in keeps if b == behaviour
-                 and (clear_start is None or s in clear_start)}
-        if not units:
-            continue
         for algorithm in algorithms:
+            space = space_of(algorithm)
+            units = {(s, seed) for s, b, seed, a in keeps if b == behaviour and a == space
+                     and (clear_start is None or s in clear_start)}
+            if not units:
+                continue
             runs = [r for r in _complete(records) if r["behaviour"] == behaviour
                     and r["algorithm"] == algorithm and oracle_of(r) is not None
                     and (clear_start is None or r["situation"] in clear_start)]
             fault = [r for r in runs if oracle_of(r)]
-            space = [r for r in runs if not oracle_of(r)]
+            beyond = [r for r in runs if not oracle_of(r)]
             rows.append({"behaviour": behaviour, "algorithm": algorithm, "situations": len(units),
-                         "oracle_keeps_clear": sum(keeps[(s, behaviour, seed)] for s, seed in units),
+                         "oracle_keeps_clear": sum(keeps[(s, behaviour, seed, space)] for s, seed in units),
                          "runs": len(runs),
                          "violations_oracle_clear": sum(r["ds_violations"] > 0 for r in fault),
                          "runs_oracle_clear": len(fault),
-                         "violations_oracle_not_clear": sum(r["ds_violations"] > 0 for r in space),
-                         "runs_oracle_not_clear": len(space),
+                         "violations_oracle_not_clear": sum(r["ds_violations"] > 0 for r in beyond),
+                         "runs_oracle_not_clear": len(beyond),
                          "controller_faults": sorted({f"{r['situation']} (seed {r.get('seed', 1)})"
                                                       for r in fault if r["ds_violations"] > 0})})
     return rows
@@ -349,12 +367,14 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
     out = Path(out)
     config = meta["config"]
     behaviours = [b for b in config["behaviours"]]
-    algorithms = [a for a in config["algorithms"]]
+    algorithms = [a if r == "article" else f"{a}-{r}" for r in config.get("rules", ["article"])
+                  for a in config["algorithms"]]
     starts = meta.get("initial_min_range_nm")
     safe = config.get("safe_distance_nm", 1.0)
     clear_start = None if starts is None else {name for name, d in starts.items() if d >= safe}
     table = aggregate_table(records, behaviours, algorithms, clear_start)
-    pairs = {b: paired(records, b) for b in behaviours}
+    label_pairs = _label_pairs(algorithms)
+    pairs = {labels: {b: paired(records, b, labels) for b in behaviours} for labels in label_pairs}
     atomic_write_text(out / "table.csv", table_csv(table))
     atomic_write_text(out / "runs.csv", runs_csv(records))
     figures = write_figures(out, records, table, behaviours, algorithms) if _complete(records) else []
@@ -375,13 +395,18 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
         f"horizon scope `{config.get('horizon_scope', 'pair')}`, "
         f"seeds {', '.join(map(str, config.get('seeds', [1])))}. A collision is a closest approach below 0.1 nm; a "
         "D_s violation a target passed closer than D_s. Final deviation is the own ship's cross-track "
-        "distance from its initial course line at the end. The ships keep their speed (the "
-        "controllers alter course only), so the path length is the same for every run of a "
-        "situation (speed × run time); the cost of a detour is the time lost: the time the own "
+        "distance from its initial course line at the end. "
+        + ("With the article's rules the ships keep their speed (the controllers alter course "
+           "only), so the path length is the same for every run of a situation (speed × run "
+           "time). " if algorithms == [a for a in config["algorithms"]] else
+           f"With colregs rules the own ship also changes speed and alters to either side "
+           f"(strategy set `{config.get('colregs_strategy_set', 'colregs')}`). ")
+        + "The cost of a detour is the time lost: the time the own "
         "ship would need, at its initial speed, to make good along its initial course line the "
         "distance it fell behind a ship that never altered.", "",
         "## What the numbers show", ""]
-    lines += [f"- {text}" for text in findings(table, pairs)] or ["- (no complete runs)"]
+    found = [text for labels in label_pairs for text in findings(table, pairs[labels], labels)]
+    lines += [f"- {text}" for text in found] or ["- (no complete runs)"]
     lines += ["", "## Per behaviour and algorithm", ""] + _markdown_table(table)
     if clear_start is not None:
         lines += ["", f"In parentheses: over the {len(clear_start)} of {len(starts)} situations whose "
@@ -390,7 +415,11 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
     if oracle_rows:
         lines += ["", "## The oracle: the controller's fault or the action space's", "",
                   "For each situation (clear start) the oracle runs every constant own alteration of "
-                  f"strategy set {config['strategy_set']} from t = {_oracle_start(oracles)} s, with perfect "
+                  f"strategy set {config['strategy_set']}"
+                  + ("" if "colregs" not in config.get("rules", ["article"]) else
+                     f" (for the -colregs controllers every constant alteration and speed of the "
+                     f"`{config.get('colregs_strategy_set', 'colregs')}` action space)")
+                  + f" from t = {_oracle_start(oracles)} s, with perfect "
                   "information, against the targets as they actually move (their behaviour components "
                   "react to it), and keeps the largest smallest distance, a closest approach still to "
                   "come at the end of the run included (`navgame.orchestration.studies.oracle`). A violation in "

@@ -11,6 +11,13 @@ strategy with that target keeping course (empty when the target was not tracked 
 ``acceptable_all``/``acceptable_keeping`` count the own strategies acceptable against every
 target strategy and against course keeping; ``chosen_by`` names what chose the strategy
 (:data:`navgame.models.game.CHOICES`); ``most_dangerous_target`` is the target number (0: none).
+
+With speed levels the log adds ``speed_order_kn`` (empty: no order, the speed kept); with
+``rules = "colregs"`` it adds ``rules_set_aside`` (no complying strategy kept D_s, Rule 2(b))
+and ``set_aside_for`` (the numbers of the targets whose rule the order breaks, ``;``-separated),
+and per target ``<name>.encounter`` (the own ship's encounter where there is risk of collision,
+:class:`navgame.models.colregs.Encounter` names in lower case, ``stand-on released`` once Rule
+17(a)(ii) releases it; empty: none).
 """
 from __future__ import annotations
 
@@ -20,8 +27,9 @@ import math
 
 import numpy as np
 
+from navgame.models.colregs import Encounter
 from navgame.models.game import CHOICES
-from navgame.models.units import m_to_nm, rad_to_deg
+from navgame.models.units import m_to_nm, mps_to_knots, rad_to_deg
 
 from ..cosim.recording import Recording
 from ..scenario.model import CONTROLLER, Scenario
@@ -34,8 +42,16 @@ DECISION_COLUMNS = ("time_s", "decision", "fallback_level", "acceptable_all", "a
                     "most_dangerous_target", "chosen_by")
 
 
-def _target_columns(names: list[str]) -> list[str]:
-    return [f"{name}.{quantity}" for name in names for quantity in ("dcpa_nm", "tcpa_min")]
+def _target_columns(names: list[str], rules: bool = False) -> list[str]:
+    quantities = ("dcpa_nm", "tcpa_min", "encounter") if rules else ("dcpa_nm", "tcpa_min")
+    return [f"{name}.{quantity}" for name in names for quantity in quantities]
+
+
+def _encounter_name(code: int, released: bool) -> str | None:
+    if code == 0:
+        return None
+    name = Encounter(code).name.lower().replace("_", " ")
+    return f"{name}, released" if released else name
 
 
 def decision_rows(scenario: Scenario, recording: Recording) -> list[dict]:
@@ -63,11 +79,23 @@ def decision_rows(scenario: Scenario, recording: Recording) -> list[dict]:
             "most_dangerous_target": int(at("most_dangerous_target", row)),
             "chosen_by": CHOICES[int(at("chosen_by", row))],
         }
+        speed = f"{CONTROLLER}.speed_order" in recording.columns
+        rules = f"{CONTROLLER}.rules_set_aside" in recording.columns
+        if speed:
+            order = at("speed_order", row)
+            entry["speed_order_kn"] = float(mps_to_knots(order)) if order >= 0.0 else None
+        if rules:
+            entry["rules_set_aside"] = int(at("rules_set_aside", row))
+            entry["set_aside_for"] = ";".join(str(k) for k in range(1, len(names) + 1)
+                                              if at(f"track[{k}].rule_set_aside", row))
         for k, name in enumerate(names, start=1):
             dcpa, tcpa = at(f"track[{k}].predicted_dcpa", row), at(f"track[{k}].predicted_tcpa", row)
             tracked = dcpa >= 0.0
             entry[f"{name}.dcpa_nm"] = float(m_to_nm(dcpa)) if tracked else None
             entry[f"{name}.tcpa_min"] = tcpa / 60.0 if tracked else None
+            if rules:
+                entry[f"{name}.encounter"] = _encounter_name(int(at(f"track[{k}].encounter", row)),
+                                                             bool(at(f"track[{k}].released", row)))
         rows.append(entry)
     return rows
 
@@ -83,7 +111,11 @@ def decisions_csv(scenario: Scenario, recording: Recording) -> str | None:
     rows = decision_rows(scenario, recording)
     if f"{CONTROLLER}.decision_count" not in recording.columns:
         return None
-    columns = list(DECISION_COLUMNS) + _target_columns(scenario.target_names())
+    speed = f"{CONTROLLER}.speed_order" in recording.columns
+    rules = f"{CONTROLLER}.rules_set_aside" in recording.columns
+    columns = (list(DECISION_COLUMNS) + (["speed_order_kn"] if speed else [])
+               + (["rules_set_aside", "set_aside_for"] if rules else [])
+               + _target_columns(scenario.target_names(), rules))
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(columns)

@@ -18,7 +18,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from navgame.models.behaviour import BEHAVIOURS
 from navgame.models.game import ALGORITHMS, FALLBACKS, HEDGES, HORIZON_SCOPES, SELECTIONS
 from navgame.models.kinematics import position_from_range_bearing
-from navgame.models.strategies import MAX_STEPS, STRATEGY_SETS
+from navgame.models.colregs_rules import RULES
+from navgame.models.strategies import MAX_STEPS, NAMED_SETS
 from navgame.models.units import deg_to_rad, nm_to_m
 
 from ..errors import ScenarioError
@@ -49,10 +50,12 @@ Speed = Annotated[float, Field(ge=0.0, le=60.0)]
 
 
 class Manoeuvre(_Strict):
-    """A timed course order: at ``time_s`` the ship is ordered onto ``course_deg``."""
+    """A timed order: at ``time_s`` the ship is ordered onto ``course_deg`` and, when given, to
+    ``speed_kn`` (the ShipDynamics ``speed_order``: a first-order, rate-limited response)."""
 
     time_s: Annotated[float, Field(ge=0.0)]
     course_deg: Angle
+    speed_kn: Optional[Speed] = None
 
 
 class ShipOptions(_Strict):
@@ -99,6 +102,8 @@ class Behaviour(_Strict):
     alteration_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
     assessment_range_nm: Annotated[float, Field(gt=0.0, le=100.0)] = 8.0
     stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 2.0
+    #: keep the order in force while safe and within this cost of the cheapest (Rule 8(b))
+    hold_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
     random_mean_interval_s: Annotated[float, Field(gt=0.0, le=86400.0)] = 600.0
 
     @model_validator(mode="after")
@@ -146,11 +151,33 @@ class Weights(_Strict):
 
 class Control(_Strict):
     algorithm: Literal[ALGORITHMS] = "G"
-    strategy_set: Optional[Literal[tuple(STRATEGY_SETS)]] = None
+    #: "article" (default, the article's game) or "colregs": Rules 8, 13-17 in the decision
+    #: (navgame.models.colregs_rules); with "colregs" and no strategy set the "colregs" action space
+    rules: Literal[RULES] = "article"
+    #: Table 2's "A"-"E", or "colregs" (both sides and speed, navgame.models.strategies)
+    strategy_set: Optional[Literal[tuple(NAMED_SETS)]] = None
     own_max_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
     own_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
     target_max_deg: Optional[Annotated[float, Field(ge=0.0, le=180.0)]] = None
     target_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
+    #: with a custom set: own alterations to port as well, down to -own_port_max_deg
+    own_port_max_deg: Optional[Annotated[float, Field(ge=0.0, le=180.0)]] = None
+    #: with a custom set: speed levels 100, 100 - step, ..., min % (own: of its initial speed)
+    own_min_speed_pct: Optional[Annotated[float, Field(ge=0.0, le=100.0)]] = None
+    own_speed_step_pct: Optional[Annotated[float, Field(gt=0.0, le=100.0)]] = None
+    target_min_speed_pct: Optional[Annotated[float, Field(ge=0.0, le=100.0)]] = None
+    target_speed_step_pct: Optional[Annotated[float, Field(gt=0.0, le=100.0)]] = None
+    #: manoeuvre cost of stopping in degrees of alteration (orders the own strategies)
+    speed_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 60.0
+    #: rules = "colregs" (navgame.models.colregs_rules): sector half-widths, Rule 8(b)'s readily
+    #: apparent action, Rule 17's latest release range
+    head_on_sector_deg: Annotated[float, Field(ge=0.0, le=90.0)] = 15.0
+    overtaking_sector_deg: Annotated[float, Field(ge=0.0, le=90.0)] = 67.5
+    apparent_alteration_deg: Annotated[float, Field(ge=0.0, le=180.0)] = 30.0
+    apparent_speed_reduction_pct: Annotated[float, Field(ge=0.0, le=100.0)] = 50.0
+    stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 2.0
+    #: keep the order in force while safe and within this cost of the cheapest (Rule 8(b))
+    hold_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
     selection: Literal[SELECTIONS] = "min-deviation"
     #: fallback (b), nothing safe against course keeping: "latest-conflict" (default), "max-dcpa"
     #: or "game" (the article read literally); docs/architecture.md §4, navgame.models.game
@@ -182,8 +209,19 @@ class Control(_Strict):
                 and not all(v is not None for v in custom):
             raise ValueError("a custom strategy set needs all of own_max_deg, own_step_deg, "
                              "target_max_deg, target_step_deg")
+        extras = {name: getattr(self, name) for name in (
+            "own_port_max_deg", "own_min_speed_pct", "own_speed_step_pct", "target_min_speed_pct",
+            "target_speed_step_pct")}
+        named = [name for name, v in extras.items() if v is not None]
+        if named and self.strategy_set is not None:
+            raise ValueError(f"{', '.join(named)}: only with a custom strategy set (own_max_deg, "
+                             f"own_step_deg, target_max_deg, target_step_deg), not with "
+                             f"strategy_set = {self.strategy_set!r}")
+        if named and not all(v is not None for v in custom):
+            raise ValueError(f"{', '.join(named)} need a custom strategy set: own_max_deg, "
+                             f"own_step_deg, target_max_deg, target_step_deg")
         if self.strategy_set is None and all(v is None for v in custom):
-            object.__setattr__(self, "strategy_set", "E")
+            object.__setattr__(self, "strategy_set", "colregs" if self.rules == "colregs" else "E")
         for side in ("own", "target"):
             top, step = getattr(self, f"{side}_max_deg"), getattr(self, f"{side}_step_deg")
             if top is not None and step is not None and top / step > MAX_STEPS:

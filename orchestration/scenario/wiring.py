@@ -12,7 +12,8 @@ import numpy as np
 from navgame.models.behaviour import BEHAVIOURS
 from navgame.models.game import ControllerParameters, flat_code
 from navgame.models.kinematics import position_from_range_bearing
-from navgame.models.strategies import STRATEGY_SETS
+from navgame.models.hull import IMO_STOPPING_DECELERATION
+from navgame.models.strategies import NAMED_SETS, STRATEGY_SETS, StrategySet
 from navgame.models.units import deg_to_rad, knots_to_mps, minutes_to_s, nm_to_m
 
 from ..cosim.structure import ComponentSpec, Connection, Probe, SystemDescription, TimedEvent
@@ -37,6 +38,9 @@ CONTROLLER_OUTPUTS = ("course_order", "game_value", "max_risk", "most_dangerous_
                       "acceptable_all", "acceptable_keeping", "chosen_by")
 #: per track slot, for the decision log
 PREDICTION_OUTPUTS = ("predicted_dcpa", "predicted_tcpa")
+#: recorded as well with speed levels, and with rules = "colregs" (per slot: RULE_OUTPUTS)
+SPEED_OUTPUTS = ("speed_order",)
+RULE_OUTPUTS = ("encounter", "released", "rule_set_aside")
 
 
 def _ship_start_values(options: ShipOptions, speed_kn: float, north: float, east: float,
@@ -58,8 +62,10 @@ def _ship_start_values(options: ShipOptions, speed_kn: float, north: float, east
 
 
 def _manoeuvre_events(name: str, options: ShipOptions) -> list[TimedEvent]:
-    return [TimedEvent(m.time_s, name, "course_order", deg_to_rad(m.course_deg))
-            for m in options.manoeuvres]
+    events = [TimedEvent(m.time_s, name, "course_order", deg_to_rad(m.course_deg))
+              for m in options.manoeuvres]
+    return events + [TimedEvent(m.time_s, name, "speed_order", knots_to_mps(m.speed_kn))
+                     for m in options.manoeuvres if m.speed_kn is not None]
 
 
 def tracker_parameters(scenario: Scenario) -> dict:
@@ -86,32 +92,61 @@ def tracker_parameters(scenario: Scenario) -> dict:
     return values
 
 
-def strategy_progressions(control) -> tuple[float, float, float, float]:
-    """(own max, own step, target max, target step) in radians of a ``[control]`` table: a
-    Table 2 set (:data:`navgame.models.strategies.STRATEGY_SETS`) or the custom progressions."""
+def control_strategies(control) -> StrategySet:
+    """The strategy set of a ``[control]`` table: a named set
+    (:data:`navgame.models.strategies.NAMED_SETS`) or the custom progressions, with the custom
+    port and speed levels (``ValueError`` names the field)."""
     if control.strategy_set is not None:
-        s = STRATEGY_SETS[control.strategy_set]
-        return (s.own_max_alteration, s.own_alteration_step, s.target_max_alteration,
-                s.target_alteration_step)
-    return (deg_to_rad(control.own_max_deg), deg_to_rad(control.own_step_deg),
-            deg_to_rad(control.target_max_deg), deg_to_rad(control.target_step_deg))
+        return NAMED_SETS[control.strategy_set]
+    pct = {name: None if getattr(control, f"{name}_pct") is None else getattr(control, f"{name}_pct") / 100.0
+           for name in ("own_min_speed", "own_speed_step", "target_min_speed", "target_speed_step")}
+    return StrategySet.from_degrees(control.own_max_deg, control.own_step_deg, control.target_max_deg,
+                                    control.target_step_deg, own_port_max_deg=control.own_port_max_deg or 0.0,
+                                    speed_cost=deg_to_rad(control.speed_cost_deg),
+                                    **{k: v for k, v in pct.items() if v is not None})
+
+
+def strategy_progressions(control) -> tuple[float, float, float, float]:
+    """(own max, own step, target max, target step) in radians of a ``[control]`` table."""
+    s = control_strategies(control)
+    return (s.own_max_alteration, s.own_alteration_step, s.target_max_alteration,
+            s.target_alteration_step)
 
 
 def controller_parameters(scenario: Scenario) -> dict:
     """GameController parameters (SI, the flat form of
     :meth:`navgame.models.game.ControllerParameters.from_flat`) from the ``[control]`` table."""
     c = scenario.control
-    own_max, own_step, target_max, target_step = strategy_progressions(c)
+    try:
+        s = control_strategies(c)
+    except ValueError as exc:
+        raise InvalidInputError(f"[control]: {exc}") from None
     return {
         "algorithm": flat_code("algorithm", c.algorithm),
         "selection": flat_code("selection", c.selection),
         "fallback": flat_code("fallback", c.fallback),
         "hedge": flat_code("hedge", c.hedge),
         "horizon_scope": flat_code("horizon_scope", c.horizon_scope),
-        "own_max_alteration": own_max,
-        "own_alteration_step": own_step,
-        "target_max_alteration": target_max,
-        "target_alteration_step": target_step,
+        "rules": flat_code("rules", c.rules),
+        "own_max_alteration": s.own_max_alteration,
+        "own_alteration_step": s.own_alteration_step,
+        "target_max_alteration": s.target_max_alteration,
+        "target_alteration_step": s.target_alteration_step,
+        "own_port_max_alteration": s.own_port_max_alteration,
+        "own_min_speed": s.own_min_speed,
+        "own_speed_step": s.own_speed_step,
+        "target_min_speed": s.target_min_speed,
+        "target_speed_step": s.target_speed_step,
+        "speed_cost": s.speed_cost,
+        # speed levels are fractions of the ordered speed; without them the measured speed (article)
+        "reference_speed": knots_to_mps(scenario.own_ship.speed_kn) if s.changes_speed else 0.0,
+        "speed_change_rate": IMO_STOPPING_DECELERATION,
+        "head_on_sector": deg_to_rad(c.head_on_sector_deg),
+        "overtaking_sector": deg_to_rad(c.overtaking_sector_deg),
+        "apparent_alteration": deg_to_rad(c.apparent_alteration_deg),
+        "apparent_speed_reduction": c.apparent_speed_reduction_pct / 100.0,
+        "stand_on_release_range": nm_to_m(c.stand_on_release_range_nm),
+        "hold_cost": deg_to_rad(c.hold_cost_deg),
         "safe_distance": nm_to_m(c.safe_distance_nm),
         "safe_distance_margin": nm_to_m(c.safe_distance_margin_nm),
         "safe_time": minutes_to_s(c.safe_time_min),
@@ -231,9 +266,17 @@ def system_from_scenario(scenario: Scenario, *, capacity: int, with_tracker: boo
         connections += [Connection(TRACKER, f"track[{k}].{v}", CONTROLLER, f"track[{k}].{v}")
                         for k in range(1, len(names) + 1) for v in TRACK_OUTPUTS]
         connections.append(Connection(CONTROLLER, "course_order", OWN, "course_order"))
+        # -1 (no order) unless the strategy set has speed levels: the ship then keeps its speed
+        connections.append(Connection(CONTROLLER, "speed_order", OWN, "speed_order"))
         probes += [Probe(CONTROLLER, v) for v in CONTROLLER_OUTPUTS]
+        per_slot = PREDICTION_OUTPUTS
+        if control_strategies(scenario.control).changes_speed:
+            probes += [Probe(CONTROLLER, v) for v in SPEED_OUTPUTS]
+        if scenario.control.rules == "colregs":
+            probes.append(Probe(CONTROLLER, "rules_set_aside"))
+            per_slot += RULE_OUTPUTS
         probes += [Probe(CONTROLLER, f"track[{k}].{v}") for k in range(1, len(names) + 1)
-                   for v in PREDICTION_OUTPUTS]
+                   for v in per_slot]
     extra_components, extra_connections, extra_probes = _behaviour_wiring(scenario, names)
     components += extra_components
     connections += extra_connections

@@ -35,6 +35,7 @@ import numpy as np
 
 from navgame.models.behaviour import BEHAVIOURS
 from navgame.models.compliance import assess_colregs, path_length, time_lost
+from navgame.models.colregs_rules import RULES
 from navgame.models.game import FALLBACKS, HEDGES, HORIZON_SCOPES
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
 
@@ -42,7 +43,7 @@ from ..errors import InvalidInputError
 from ..files import atomic_write_text
 from ..runs.results import summarise
 from ..scenario.model import SEED_LIMIT, scenario_from_dict
-from ..scenario.wiring import OWN
+from ..scenario.wiring import CONTROLLER, OWN
 from . import store
 from .dask_sweep import DEFAULT_RETRIES, Task, run_sweep_tasks
 from .oracle import ORACLE_FORMAT, ORACLE_MODULES, oracle_record, oracle_run_id
@@ -89,6 +90,10 @@ class BenchmarkConfig:
     oracle_start_s: float | None = None
     engine: str = "inprocess"
     retries: int = DEFAULT_RETRIES
+    #: how the controllers read the Rules (issue 16): every run is repeated per entry;
+    #: "colregs" runs use :attr:`colregs_strategy_set` (both sides and speed)
+    rules: tuple[str, ...] = ("article",)
+    colregs_strategy_set: str = "colregs"
 
     def __post_init__(self):
         unknown = [v for v in self.oracle_behaviours if v not in BEHAVIOURS]
@@ -96,7 +101,8 @@ class BenchmarkConfig:
             raise InvalidInputError(f"--oracle {','.join(self.oracle_behaviours)}: each must be one of "
                                     f"{', '.join(BEHAVIOURS)}, or none")
         for name, values, allowed in (("--algorithms", self.algorithms, ALGORITHMS),
-                                      ("--behaviours", self.behaviours, BEHAVIOURS)):
+                                      ("--behaviours", self.behaviours, BEHAVIOURS),
+                                      ("--rules", self.rules, RULES)):
             unknown = [v for v in values if v not in allowed]
             if unknown or not values:
                 raise InvalidInputError(f"{name} {','.join(values) or '(empty)'}: each must be one of "
@@ -126,8 +132,19 @@ class BenchmarkConfig:
         decision period (the controller's first decision that has tracks)."""
         return self.decision_period_s if self.oracle_start_s is None else float(self.oracle_start_s)
 
-    def control_table(self, algorithm: str) -> dict:
-        return {"algorithm": algorithm, "strategy_set": self.strategy_set,
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """The controllers of the report: ``G``, ``NG`` and, with colregs rules,
+        ``G-colregs``, ``NG-colregs`` (:func:`controller_label`)."""
+        return tuple(controller_label(a, r) for r in self.rules for a in self.algorithms)
+
+    def strategy_set_of(self, rules: str) -> str:
+        """The strategy set of the runs with ``rules``."""
+        return self.strategy_set if rules == "article" else self.colregs_strategy_set
+
+    def control_table(self, algorithm: str, rules: str = "article") -> dict:
+        extra = {} if rules == "article" else {"rules": rules}
+        return {"algorithm": algorithm, "strategy_set": self.strategy_set_of(rules), **extra,
                 "safe_distance_nm": self.safe_distance_nm,
                 "safe_distance_margin_nm": self.safe_distance_margin_nm,
                 "safe_time_min": self.safe_time_min, "decision_period_s": self.decision_period_s,
@@ -135,9 +152,19 @@ class BenchmarkConfig:
                 "hedge": self.hedge, "horizon_scope": self.horizon_scope}
 
 
+def controller_label(algorithm: str, rules: str) -> str:
+    """``G``/``NG`` for the article's reading, ``G-colregs``/``NG-colregs`` with the Rules.
+
+    >>> controller_label("G", "article"), controller_label("NG", "colregs")
+    ('G', 'NG-colregs')
+    """
+    return algorithm if rules == "article" else f"{algorithm}-{rules}"
+
+
 @dataclass(frozen=True)
 class BenchmarkRun:
-    """One benchmark run: a situation under one algorithm, one target behaviour and one seed."""
+    """One benchmark run: a situation under one controller (algorithm and rules, ``algorithm``
+    its :func:`controller_label`), one target behaviour and one seed."""
 
     run_id: str
     situation: str
@@ -146,6 +173,7 @@ class BenchmarkRun:
     behaviour: str
     seed: int
     scenario: dict = field(hash=False, compare=False)
+    rules: str = "article"
 
 
 def situation_seed(base_seed: int, name: str) -> int:
@@ -155,10 +183,10 @@ def situation_seed(base_seed: int, name: str) -> int:
 
 
 def benchmark_scenario(data: dict, config: BenchmarkConfig, algorithm: str, behaviour: str,
-                       name: str, seed: int) -> dict:
+                       name: str, seed: int, rules: str = "article") -> dict:
     """The scenario dict of one run: the situation with control, behaviour and seed added."""
     scenario = copy.deepcopy(data)
-    scenario["control"] = config.control_table(algorithm)
+    scenario["control"] = config.control_table(algorithm, rules)
     scenario["behaviour"] = {"kind": behaviour, "decision_period_s": config.decision_period_s}
     scenario.setdefault("simulation", {})["seed"] = situation_seed(seed, name)
     for target in scenario.get("targets", []):
@@ -174,13 +202,15 @@ def run_specs(situations, config: BenchmarkConfig) -> list[BenchmarkRun]:
     for situation in situations:
         for behaviour in config.behaviours:
             for seed in config.seeds:
-                for algorithm in config.algorithms:
-                    data = benchmark_scenario(situation.data, config, algorithm, behaviour,
-                                              situation.name, seed)
-                    scenario_from_dict(data, f"benchmark situation {situation.name}")   # fail early
-                    specs.append(BenchmarkRun(f"{situation.name}__{algorithm}__{behaviour}__s{seed}",
-                                              situation.name, situation.family, algorithm,
-                                              behaviour, seed, data))
+                for rules in config.rules:
+                    for algorithm in config.algorithms:
+                        data = benchmark_scenario(situation.data, config, algorithm, behaviour,
+                                                  situation.name, seed, rules)
+                        scenario_from_dict(data, f"benchmark situation {situation.name}")   # fail early
+                        label = controller_label(algorithm, rules)
+                        specs.append(BenchmarkRun(f"{situation.name}__{label}__{behaviour}__s{seed}",
+                                                  situation.name, situation.family, label,
+                                                  behaviour, seed, data, rules))
     return specs
 
 
@@ -188,7 +218,7 @@ def run_specs(situations, config: BenchmarkConfig) -> list[BenchmarkRun]:
 def colregs_counts(assessments) -> dict:
     """Applicable and passed COLREG checks over a run's targets."""
     counts = {}
-    for key in ("starboard_when_give_way", "no_port_for_starboard_bow", "stood_on"):
+    for key in ("starboard_when_give_way", "no_port_for_starboard_bow", "stood_on", "give_way_apparent"):
         values = [getattr(a, key) for a in assessments if getattr(a, key) is not None]
         counts[key] = {"applicable": len(values), "passed": int(sum(bool(v) for v in values))}
     assessed = [a for a in assessments if int(a.encounter) != 0]
@@ -196,6 +226,16 @@ def colregs_counts(assessments) -> dict:
     counts["assessed"] = len(assessed)
     counts["compliant"] = int(sum(bool(a.compliant) for a in assessed))
     return counts
+
+
+def _release_time(recording, slot: int) -> float | None:
+    """When a ``rules = "colregs"`` controller first released its stand-on ship from the target
+    in ``slot`` (Rule 17(a)(ii), its decision log), None when it never did or has no rules."""
+    column = f"{CONTROLLER}.track[{slot}].released"
+    if column not in recording.columns:
+        return None
+    released = np.flatnonzero(recording.column(column) > 0.5)
+    return float(recording.times[released[0]]) if released.size else None
 
 
 def run_metrics(scenario, recording) -> dict:
@@ -207,13 +247,18 @@ def run_metrics(scenario, recording) -> dict:
     course0 = deg_to_rad(scenario.own_ship.course_deg)
     speed0 = knots_to_mps(scenario.own_ship.speed_kn)
     safe = nm_to_m(scenario.control.safe_distance_nm)
+    control = scenario.control
+    rules = dict(apparent_alteration=deg_to_rad(control.apparent_alteration_deg),
+                 apparent_speed_reduction=control.apparent_speed_reduction_pct / 100.0,
+                 stand_on_release_range=nm_to_m(control.stand_on_release_range_nm))
     assessments = []
-    for name, target in zip(names, scenario.targets):
+    for k, (name, target) in enumerate(zip(names, scenario.targets), start=1):
         n, e = recording.column(f"{name}.north"), recording.column(f"{name}.east")
         c = recording.column(f"{name}.course")
         v = np.full_like(n, knots_to_mps(target.speed_kn))
         assessments.append(assess_colregs(t, own_n, own_e, own_c, own_v, n, e, c, v, safe,
-                                          own_plan=(course0, speed0)))
+                                          own_plan=(course0, speed0),
+                                          release_time=_release_time(recording, k), **rules))
     return {
         "path_length_nm": float(m_to_nm(path_length(own_n, own_e))),
         "time_lost_s": float(time_lost(t, own_n, own_e, course0, speed0)) if speed0 > 0 else 0.0,
@@ -228,7 +273,7 @@ def execute_run(spec: BenchmarkRun, runs_dir: str, fingerprint: str, engine: str
     recording, wall = simulate(scenario, RunOptions(engine=engine, progress=False), label=spec.run_id)
     summary = summarise(scenario, spec.run_id, recording, engine, wall)
     record = {"format": RUN_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint,
-              "code": code,
+              "code": code, "rules": spec.rules,
               "situation": spec.situation, "family": spec.family, "algorithm": spec.algorithm,
               "behaviour": spec.behaviour, "seed": spec.seed, "targets": len(scenario.targets),
               **{key: summary[key] for key in ("complete", "error", "min_distance_nm",
@@ -266,29 +311,34 @@ class OracleRun:
     behaviour: str
     scenario: dict = field(hash=False, compare=False)
     seed: int | None = None
+    #: the action space's name when it is not the article's (colregs rules), else None
+    action_space: str | None = None
 
 
 def oracle_specs(situations, config: BenchmarkConfig) -> list[OracleRun]:
-    """One oracle per (situation, behaviour of :attr:`BenchmarkConfig.oracle_behaviours`), and
-    per seed for ``random`` targets."""
+    """One oracle per (situation, behaviour of :attr:`BenchmarkConfig.oracle_behaviours`, rules),
+    and per seed for ``random`` targets; with colregs rules over their action space."""
     specs = []
     for situation in situations:
         for behaviour in config.behaviours:
             if behaviour not in config.oracle_behaviours:
                 continue
-            for seed in (config.seeds if behaviour in SEEDED_BEHAVIOURS else (None,)):
-                scenario = benchmark_scenario(situation.data, config, "G", behaviour, situation.name,
-                                              config.seeds[0] if seed is None else seed)
-                specs.append(OracleRun(oracle_run_id(situation.name, behaviour, seed), situation.name,
-                                       behaviour, scenario, seed))
+            for rules in config.rules:
+                space = None if rules == "article" else config.strategy_set_of(rules)
+                for seed in (config.seeds if behaviour in SEEDED_BEHAVIOURS else (None,)):
+                    scenario = benchmark_scenario(situation.data, config, "G", behaviour, situation.name,
+                                                  config.seeds[0] if seed is None else seed, rules)
+                    specs.append(OracleRun(oracle_run_id(situation.name, behaviour, seed, space),
+                                           situation.name, behaviour, scenario, seed, space))
     return specs
 
 
 def execute_oracle(spec: OracleRun, runs_dir: str, fingerprint: str, strategy_set: str,
                    safe_distance_nm: float, start_time_s: float) -> dict:
     """Task body: the oracle of one situation and behaviour, written as its own record."""
-    record = {**oracle_record(spec.situation, spec.behaviour, spec.scenario, strategy_set,
-                              safe_distance_nm, seed=spec.seed, start_time_s=start_time_s),
+    record = {**oracle_record(spec.situation, spec.behaviour, spec.scenario,
+                              spec.action_space or strategy_set, safe_distance_nm, seed=spec.seed,
+                              start_time_s=start_time_s, action_space=spec.action_space),
               "format": ORACLE_FORMAT, "run_id": spec.run_id, "fingerprint": fingerprint}
     store.write_run_file(Path(runs_dir), record)
     return record

@@ -105,6 +105,8 @@ class OracleResult:
     min_distances_by_target: tuple[tuple[float, ...], ...]
     target_names: tuple[str, ...]
     start_time_s: float
+    #: the speed fraction of each candidate (empty: every candidate at the initial speed)
+    speed_factors: tuple[float, ...] = ()
 
     def __post_init__(self):
         if not self.alterations or len(self.alterations) != len(self.min_distances) \
@@ -141,17 +143,22 @@ class OracleResult:
         return bool(self.min_distance >= safe_distance)
 
 
-def oracle_scenario(scenario_data: dict, alteration: float, *, start_time_s: float = 0.0) -> dict:
+def oracle_scenario(scenario_data: dict, alteration: float, *, start_time_s: float = 0.0,
+                    speed_factor: float = 1.0) -> dict:
     """The scenario dict of one candidate: ``scenario_data`` without ``[control]``, the own ship
-    ordered onto its course + ``alteration`` (rad) at ``start_time_s``; all else as given
-    (targets, ``[behaviour]``, seed, sensors). ``scenario_data`` is not changed."""
+    ordered onto its course + ``alteration`` (rad) at ``start_time_s``, and to ``speed_factor``
+    of its speed when that is not 1; all else as given (targets, ``[behaviour]``, seed,
+    sensors). ``scenario_data`` is not changed."""
     if not (math.isfinite(start_time_s) and start_time_s >= 0.0):
         raise InvalidInputError(f"oracle start time {start_time_s!r} s: must be finite and >= 0")
     data = copy.deepcopy(scenario_data)
     data.pop("control", None)
     own = data["own_ship"]
     course = (own["course_deg"] + math.degrees(alteration)) % 360.0
-    own["manoeuvres"] = [{"time_s": float(start_time_s), "course_deg": course}]
+    order = {"time_s": float(start_time_s), "course_deg": course}
+    if speed_factor != 1.0:
+        order["speed_kn"] = float(own["speed_kn"]) * float(speed_factor)
+    own["manoeuvres"] = [order]
     return data
 
 
@@ -162,8 +169,9 @@ def _distance_probes(system: SystemDescription, names: list[str]) -> tuple[Probe
 
 
 def oracle_systems(scenario_data: dict, alterations: Sequence[float], *, start_time_s: float = 0.0,
-                   capacity: int = 20) -> tuple[SystemDescription, ...]:
-    """One system per own alteration (rad): :func:`oracle_scenario` wired without the tracker,
+                   capacity: int = 20, speed_factors: Sequence[float] = ()) -> tuple[SystemDescription, ...]:
+    """One system per own alteration (rad), at its speed fraction of ``speed_factors`` (all 1
+    when empty): :func:`oracle_scenario` wired without the tracker,
     the behaviours' parameters those of the run of ``scenario_data`` (its ``[control]`` sets
     their D_s, T_s, weights, horizon and target strategy set), recording only own and target
     positions. ``capacity``: the FMU slot capacity (navgame's default 20)."""
@@ -172,9 +180,11 @@ def oracle_systems(scenario_data: dict, alterations: Sequence[float], *, start_t
     behaviours = {name + BEHAVIOUR_SUFFIX: behaviour_parameters(run, index)
                   for index, name in enumerate(names) if run.behaviour_of(index) is not None}
     systems = []
-    for alteration in alterations:
+    factors = tuple(speed_factors) or (1.0,) * len(alterations)
+    for alteration, factor in zip(alterations, factors):
         scenario = scenario_from_dict(oracle_scenario(scenario_data, float(alteration),
-                                                      start_time_s=start_time_s),
+                                                      start_time_s=start_time_s,
+                                                      speed_factor=float(factor)),
                                       "oracle: candidate scenario")
         system = system_from_scenario(scenario, capacity=capacity, with_tracker=False)
         components = tuple(dataclasses.replace(c, start_values=behaviours[c.name])
@@ -203,13 +213,16 @@ def oracle_distance(scenario_data: dict, strategies: StrategySet, *, start_time_
     """
     from ..runs.engine import run_system
     alterations = tuple(float(a) for a in strategies.own_alterations)
+    factors = tuple(float(f) for f in strategies.own_speed_factors) if strategies.changes_speed else ()
     names = scenario_from_dict(scenario_data, "oracle: the run's scenario").target_names()
     overall, by_target = [], []
-    for alteration, system in zip(alterations, oracle_systems(
-            scenario_data, alterations, start_time_s=start_time_s, capacity=capacity)):
+    for index, (alteration, system) in enumerate(zip(alterations, oracle_systems(
+            scenario_data, alterations, start_time_s=start_time_s, capacity=capacity,
+            speed_factors=factors))):
         recording = run_system(system, ORACLE_ENGINE, None, capacity)
         if not recording.complete:
-            raise SimulationError(f"oracle candidate {math.degrees(alteration):g} deg: "
+            speed = f" at {100 * factors[index]:g} % speed" if factors else ""
+            raise SimulationError(f"oracle candidate {math.degrees(alteration):g} deg{speed}: "
                                   f"{recording.error or 'incomplete'}")
         tn = np.column_stack([recording.column(f"{n}.north") for n in names])
         te = np.column_stack([recording.column(f"{n}.east") for n in names])
@@ -217,7 +230,8 @@ def oracle_distance(scenario_data: dict, strategies: StrategySet, *, start_time_
                                        recording.column(f"{OWN}.east"), tn, te)
         by_target.append(tuple(float(m) for m in mins))
         overall.append(min(by_target[-1]))
-    return OracleResult(alterations, tuple(overall), tuple(by_target), tuple(names), float(start_time_s))
+    return OracleResult(alterations, tuple(overall), tuple(by_target), tuple(names), float(start_time_s),
+                        factors)
 
 
 def oracle_strategies(strategies_degrees) -> StrategySet:
@@ -244,23 +258,29 @@ def oracle_strategies(strategies_degrees) -> StrategySet:
         raise InvalidInputError(f"oracle strategy set: {exc}") from None
 
 
-def oracle_run_id(situation_name: str, behaviour: str, seed: int | None = None) -> str:
+def oracle_run_id(situation_name: str, behaviour: str, seed: int | None = None,
+                  action_space: str | None = None) -> str:
     """``<situation>__oracle__<behaviour>``, with ``__s<seed>`` when a base seed is given: beside
-    the benchmark's ``<situation>__<algorithm>__<behaviour>__s<seed>``.
+    the benchmark's ``<situation>__<algorithm>__<behaviour>__s<seed>``; the oracle of another
+    action space than the article's (``"colregs"``) is ``__oracle-<name>__``.
 
     >>> oracle_run_id("head_on_x180_k10_t15", "random", 3)
     'head_on_x180_k10_t15__oracle__random__s3'
+    >>> oracle_run_id("head_on_x180_k10_t15", "colregs", None, "colregs")
+    'head_on_x180_k10_t15__oracle-colregs__colregs'
     """
-    return f"{situation_name}__oracle__{behaviour}" + ("" if seed is None else f"__s{int(seed)}")
+    kind = "oracle" if action_space is None else f"oracle-{action_space}"
+    return f"{situation_name}__{kind}__{behaviour}" + ("" if seed is None else f"__s{int(seed)}")
 
 
-def _degrees_key(alteration: float) -> str:
-    return f"{round(math.degrees(alteration), 6):g}"
+def _degrees_key(alteration: float, speed_factor: float = 1.0) -> str:
+    key = f"{round(math.degrees(alteration), 6):g}"
+    return key if speed_factor == 1.0 else f"{key}@{round(100 * speed_factor, 6):g}%"
 
 
 def oracle_record(situation_name: str, behaviour: str, scenario_data: dict, strategies_degrees,
                   safe_distance_nm: float, *, seed: int | None = None, start_time_s: float = 0.0,
-                  capacity: int = 20) -> dict:
+                  capacity: int = 20, action_space: str | None = None) -> dict:
     """Dask task body: the oracle of one (situation, behaviour) as a JSON-able run record.
 
     ``scenario_data``: the benchmark run's scenario dict (either algorithm's: ``[control]`` is
@@ -273,7 +293,8 @@ def oracle_record(situation_name: str, behaviour: str, scenario_data: dict, stra
     ``safe_distance_nm``, ``targets`` (names),
     ``best_alteration_deg``, ``best_min_distance_nm``, ``best_min_distance_by_target_nm`` (target
     order), ``min_distance_by_alteration_nm`` (``{"0": nm, "5": nm, …}``: keys are the
-    alterations in degrees as text, JSON object keys), ``keeps_clear``, ``candidates``,
+    alterations in degrees as text, JSON object keys; ``"30@50%"`` for a candidate at half speed),
+    ``best_speed_factor``, ``action_space`` (None: the article's), ``keeps_clear``, ``candidates``,
     ``wall_time_s``. Store it with :func:`navgame.orchestration.studies.store.write_run_file`;
     a fingerprint is the caller's (``ORACLE_MODULES`` for the code part).
 
@@ -286,7 +307,8 @@ def oracle_record(situation_name: str, behaviour: str, scenario_data: dict, stra
                              start_time_s=start_time_s, capacity=capacity)
     return {
         "format": ORACLE_FORMAT,
-        "run_id": oracle_run_id(situation_name, behaviour, seed),
+        "run_id": oracle_run_id(situation_name, behaviour, seed, action_space),
+        "action_space": action_space,
         "situation": situation_name,
         "behaviour": behaviour,
         "seed": None if seed is None else int(seed),
@@ -296,10 +318,13 @@ def oracle_record(situation_name: str, behaviour: str, scenario_data: dict, stra
         "safe_distance_nm": float(safe_distance_nm),
         "targets": list(result.target_names),
         "best_alteration_deg": float(round(math.degrees(result.best_alteration), 6)),
+        "best_speed_factor": float(result.speed_factors[result.best_index]) if result.speed_factors else 1.0,
         "best_min_distance_nm": float(m_to_nm(result.min_distance)),
         "best_min_distance_by_target_nm": [float(m_to_nm(d)) for d in result.min_distance_by_target],
-        "min_distance_by_alteration_nm": {_degrees_key(a): float(m_to_nm(d))
-                                          for a, d in zip(result.alterations, result.min_distances)},
+        "min_distance_by_alteration_nm": {
+            _degrees_key(a, f): float(m_to_nm(d)) for a, f, d in zip(
+                result.alterations, result.speed_factors or (1.0,) * len(result.alterations),
+                result.min_distances)},
         "keeps_clear": result.keeps_clear(nm_to_m(safe_distance_nm)),
         "candidates": len(result.alterations),
         "wall_time_s": round(time.perf_counter() - start, 3),

@@ -504,3 +504,26 @@ def test_with_the_own_plan_an_early_manoeuvre_neither_hides_nor_retypes_the_enco
     # without the plan the port turn removed the risk before 8 nm: never assessed
     t, n, e, c, v, tn, te, tc, tv = _early_turn_run(-30.0)
     assert assess_colregs(t, n, e, c, v, tn, te, tc, tv, 1852.0).encounter == Encounter.NONE
+
+
+# -- speed and Rule 8(b) in the assessment (issue 16) -------------------------------------------
+def test_a_speed_reduction_is_a_give_way_action_and_apparent_only_when_large_enough():
+    halved = assess(sail((0, 0), 0, turn(120, 10, 5)), CROSSER)
+    assert halved.encounter is Encounter.CROSSING_GIVE_WAY
+    assert halved.starboard_when_give_way is True and halved.give_way_apparent is True
+    eased = assess(sail((0, 0), 0, turn(120, 10, 8)), CROSSER)          # 20 %: not apparent
+    assert eased.give_way_apparent is False
+    small_turn = assess(sail((0, 0), turn(120, 0, 15), 10), CROSSER)
+    assert small_turn.starboard_when_give_way is True and small_turn.give_way_apparent is False
+    big_turn = assess(sail((0, 0), turn(120, 0, 40), 10), CROSSER)
+    assert big_turn.give_way_apparent is True
+
+
+def test_a_stand_on_ship_that_slows_early_did_not_stand_on_unless_released():
+    slowed = sail((0, 0), 0, turn(120, 10, 5))
+    early = assess(slowed, PORT_CROSSER)
+    assert early.encounter is Encounter.CROSSING_STAND_ON and early.stood_on is False
+    kept = assess(sail((0, 0), 0, 10), PORT_CROSSER)
+    assert kept.stood_on is True
+    released = assess(slowed, PORT_CROSSER, release_time=100.0)       # the controller's release
+    assert released.stood_on is True

@@ -543,7 +543,10 @@ def test_flat_parameters_round_trip_with_codes_from_the_choice_tuples():
     values = {name: 0.5 for name in FLAT_REAL_PARAMETERS}
     values.update(own_max_alteration=math.radians(60), own_alteration_step=math.radians(5),
                   target_max_alteration=math.radians(30), target_alteration_step=math.radians(30),
-                  safe_distance=DS, safe_time=360.0, decision_period=60.0, decision_horizon=1200.0)
+                  safe_distance=DS, safe_time=360.0, decision_period=60.0, decision_horizon=1200.0,
+                  own_port_max_alteration=math.radians(30), own_min_speed=0.5, own_speed_step=0.25,
+                  target_min_speed=1.0, target_speed_step=0.25, reference_speed=6.0,
+                  stand_on_release_range=3704.0, hold_cost=0.5)
     for name, choices in FLAT_CODES.items():
         for code, choice in enumerate(choices):
             params = ControllerParameters.from_flat({**values, **{n: 0 for n in FLAT_CODES}, name: code})
@@ -609,9 +612,9 @@ def test_the_controller_holds_from_its_own_previous_decision_only_after_a_threat
     import navgame.models.game as game
     seen, real = [], game.decide
 
-    def spy(situation, params, previous=None):
+    def spy(situation, params, previous=None, held_row=None):
         seen.append(previous)
-        return real(situation, params, previous)
+        return real(situation, params, previous, held_row)
 
     monkeypatch.setattr(game, "decide", spy)
     ctrl = GameController(_params(algorithm="G"))

@@ -95,3 +95,32 @@ def test_capacity_default_is_the_fmus_and_run_ids_sit_beside_the_benchmarks():
         assert inspect.signature(function).parameters["capacity"].default == DEFAULT_MAX_TARGETS
     assert oracle_run_id("head_on_x180_k10_t15", "colregs") == "head_on_x180_k10_t15__oracle__colregs"
     assert oracle_run_id("x", "random", 7) == "x__oracle__random__s7"
+
+
+def test_a_candidate_at_reduced_speed_orders_the_speed_and_the_system_carries_it():
+    run = _run()
+    s = oracle_scenario(run, math.radians(-20.0), start_time_s=60.0, speed_factor=0.5)
+    assert s["own_ship"]["manoeuvres"] == [{"time_s": 60.0, "course_deg": 320.0, "speed_kn": 6.0}]
+    assert "speed_kn" not in oracle_scenario(run, 0.0)["own_ship"]["manoeuvres"][0]
+    system = system_from_scenario(scenario_from_dict(s), capacity=DEFAULT_MAX_TARGETS)
+    speed = [e for e in system.events if e.variable == "speed_order"]
+    assert [(e.time, e.component, round(e.value, 6)) for e in speed] == [(60.0, "own", round(6.0 * 1852 / 3600, 6))]
+
+
+def test_the_benchmark_repeats_each_run_per_rules_and_names_the_controllers():
+    from navgame.orchestration.studies.benchmark import controller_label, oracle_specs, run_specs
+    from navgame.orchestration.studies.encounters import reduced_set
+    config = BenchmarkConfig(rules=("article", "colregs"), behaviours=("keep-course",))
+    situations = reduced_set()[:1]
+    specs = run_specs(situations, config)
+    assert [s.algorithm for s in specs] == ["G", "NG", "G-colregs", "NG-colregs"]
+    assert {s.rules for s in specs} == {"article", "colregs"}
+    colregs = [s for s in specs if s.rules == "colregs"]
+    assert all(s.scenario["control"]["rules"] == "colregs" and s.scenario["control"]["strategy_set"] == "colregs"
+               for s in colregs)
+    assert "rules" not in specs[0].scenario["control"]                 # the article's runs as before
+    assert config.labels == ("G", "NG", "G-colregs", "NG-colregs") and controller_label("G", "article") == "G"
+    oracles = oracle_specs(situations, config)
+    assert sorted(o.action_space or "article" for o in oracles) == ["article", "colregs"]
+    with pytest.raises(InvalidInputError, match="--rules"):
+        BenchmarkConfig(rules=("imo",))

@@ -78,17 +78,21 @@ def test_a_cut_in_the_policy_can_come_out_both_ways():
 
 
 def test_blocked_signals_are_delivered_after_the_block():
-    got = []
-    previous = signal.signal(signal.SIGTERM, lambda *a: got.append(1))
-    try:
-        with blocked_signals():
-            _kill()
-            _let_handlers_run()
-            assert got == []
-        _let_handlers_run()
-        assert got == [1]
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    """In a fresh process, for the reason of the next test: in a session with other threads
+    alive the kernel may hand the signal to one of them, and its delivery is then not ordered
+    with this thread's block."""
+    code = ("import os, signal\n"
+            "from navgame.orchestration.signals import blocked_signals\n"
+            "got = []\n"
+            "signal.signal(signal.SIGTERM, lambda *a: got.append(1))\n"
+            "with blocked_signals():\n"
+            "    os.kill(os.getpid(), signal.SIGTERM)\n"
+            "    for _ in range(1000): pass\n"
+            "    during = list(got)\n"
+            "for _ in range(1000): pass\n"
+            "print(during, got)\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert result.stdout.strip() == "[] [1]", result
 
 
 def test_a_blocked_ignored_sigint_stays_pending_on_linux():

@@ -85,3 +85,39 @@ def test_more_than_180_steps_are_refused_naming_the_field():
                          ((math.pi, math.pi / 181, 0.5, 0.5), "own_max_alteration")):
         with pytest.raises(ValueError, match=f"{name}.*at most 180 steps"):
             StrategySet(*fields)
+
+
+def test_the_colregs_action_space_has_both_sides_and_speed_levels():
+    s = strategy_set("colregs")
+    assert (s.own_count, s.target_count) == (13 * 5, 13 * 3)
+    assert (s.own_alterations[0], s.own_speed_factors[0]) == (0.0, 1.0)        # row 0: the route
+    assert s.own_alterations.min() == pytest.approx(-math.radians(60.0))
+    assert sorted(set(np.round(s.own_speed_factors, 12))) == [0.0, 0.25, 0.5, 0.75, 1.0]
+    j0 = s.course_keeping_index
+    assert (s.target_alterations[j0], s.target_speed_factors[j0]) == (0.0, 1.0)
+    assert sorted(set(s.target_speed_factors)) == [0.0, 0.5, 1.0]
+    pairs = set(zip(np.round(s.own_alterations, 9), s.own_speed_factors))
+    assert len(pairs) == s.own_count                                            # no duplicates
+    assert s.changes_speed and not strategy_set("E").changes_speed
+
+
+def test_own_strategies_are_ordered_by_manoeuvre_cost_ties_to_full_speed_then_starboard():
+    s = StrategySet.from_degrees(60, 10, 0, 10, own_port_max_deg=60, own_min_speed=0.5, own_speed_step=0.5)
+    cost = np.abs(s.own_alterations) + s.speed_cost * (1.0 - s.own_speed_factors)
+    assert (np.diff(cost) >= -1e-12).all()
+    thirty = [(round(math.degrees(a)), f) for a, f in zip(s.own_alterations, s.own_speed_factors)
+              if abs(math.degrees(a) + 60 * (1 - f) - 30) < 1e-6 or abs(-math.degrees(a) + 60 * (1 - f) - 30) < 1e-6]
+    assert thirty == [(30, 1.0), (-30, 1.0), (0, 0.5)]
+
+
+@pytest.mark.parametrize("fields,match", [
+    (dict(own_min_speed=0.3, own_speed_step=0.25), "whole number"),
+    (dict(own_min_speed=-0.1), "own_min_speed"),
+    (dict(target_speed_step=0.0, target_min_speed=0.5), "target_speed_step"),
+    (dict(own_min_speed=0.0, own_speed_step=0.05), "at most"),
+    (dict(own_port_max_alteration=math.radians(7)), "own_port_max_alteration"),
+    (dict(speed_cost=-1.0), "speed_cost"),
+])
+def test_speed_and_port_fields_are_validated(fields, match):
+    with pytest.raises(ValueError, match=match):
+        StrategySet(math.radians(60), math.radians(5), math.radians(30), math.radians(30), **fields)

@@ -1,0 +1,199 @@
+"""COLREG rules in the own ship's decision (issue 16): which own strategies comply, which target
+strategies the game assumes, which targets constrain.
+
+With ``rules = "colregs"`` (:class:`navgame.models.game.ControllerParameters`) every decision
+classifies each target from the own ship's point of view (Rules 13–15,
+:func:`navgame.models.colregs.classify_encounters`, with this module's sector widths) and, for
+the targets with *risk of collision* (Rule 7: on the order in force and the target keeping
+course, ``DCPA < D_s`` and ``0 < TCPA <= decision_horizon``), restricts the decision as the
+Rules say. Alterations ``Δψ`` are those of the strategy set (relative to the reference course,
+so they measure the whole action taken since the route), ``f`` the speed fraction:
+
+=====================  =====================================  ==================================
+own ship's role         own strategies that comply             the target's assumed strategies
+=====================  =====================================  ==================================
+head-on (Rule 14)       readily apparent (Rule 8(b)) and not   the same, and "does not act"
+                        to port: ``Δψ >= a_min``, or ``Δψ >=
+                        0`` with ``f <= 1 − r_min``
+crossing, give way      the same (Rules 15, 16: not to port    keeps course and speed (Rule 17)
+(Rule 15)               for a vessel forward of the beam)
+overtaking (Rule 13)    readily apparent, either side:         keeps course and speed (Rule 17)
+                        ``|Δψ| >= a_min`` or ``f <= 1 − r_min``
+crossing, stand on      before the release: keep course and    give way as in the first row, or
+(Rule 17)               speed (the order in force); after:     "does not act"
+                        anything but a turn to port of the
+                        order in force (Rule 17(c))
+overtaken (Rule 17)     before the release: keep course and    keep clear either side, or "does
+                        speed; after: anything                 not act"
+no risk of collision    anything                               keeps course and speed (no rule
+                                                               asks it to act)
+=====================  =====================================  ==================================
+
+Rule 8(b) also says that "a succession of small alterations of course and/or speed should be
+avoided": with the ``min-deviation`` selection, a decision keeps the order in force while it
+still complies and keeps D_s and its manoeuvre cost is within ``hold_cost`` (30°) of the
+cheapest such strategy's (:func:`navgame.models.game.choose`, ``chosen_by = "held"``).
+
+*Release* (Rule 17(a)(ii) and (b)): a stand-on own ship may act once the give-way vessel is
+evidently not acting. navgame releases it at the last decision at which its own action alone
+can still keep ``D_s``: when, after holding its order for one more decision period, no own
+strategy would keep ``D_s`` from the target keeping course; or, as a backstop, inside
+``stand_on_release_range``. Before the release a stand-on target does not constrain the
+acceptability of own strategies (the give-way vessel is expected to act); after it, it
+constrains like any target, and G hedges against its not acting.
+
+When no complying strategy keeps ``D_s`` (Rule 2(b): the rules give way to the safety of
+navigation), :func:`navgame.models.game.choose` takes the acceptable strategy that breaks the
+fewest targets' rules, and the decision log records whose rule was set aside.
+
+Defaults and why: ``a_min`` = 30°, ``r_min`` = 0.5 (Rule 8(b) gives no number; 30° is the
+alteration commonly taught as readily apparent on radar, and halving the speed the smallest
+reduction another ship's ARPA shows within a few minutes); the head-on sector is 15° (bearings
+and reciprocity), wider than the 6° of the target behaviour's classification: Rule 14(c), "when
+a vessel is in any doubt ... she shall assume that [head-on] does exist", and a crossing at
+165° classified head-on only asks both ships to turn to starboard, which the crossing rule
+would ask of the give-way ship anyway; the overtaking sector is Rule 13(b)'s 22.5° abaft the
+beam (67.5° either side of the stern).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .colregs import Encounter, classify_encounters
+from .units import nm_to_m
+
+#: How the decision reads the Rules: "article" (none: the article's game) or "colregs".
+RULES = ("article", "colregs")
+
+
+@dataclass(frozen=True)
+class RuleParameters:
+    """Parameters of the COLREG rules in the decision (module docstring; SI units)."""
+
+    head_on_sector: float = math.radians(15.0)
+    overtaking_sector: float = math.radians(67.5)
+    apparent_alteration: float = math.radians(30.0)
+    apparent_speed_reduction: float = 0.5
+    stand_on_release_range: float = nm_to_m(2.0)
+    hold_cost: float = math.radians(30.0)
+
+    def __post_init__(self):
+        for name in ("head_on_sector", "overtaking_sector"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value <= 0.5 * math.pi):
+                raise ValueError(f"{name} = {value!r} rad must be in [0, pi/2]")
+        if not (math.isfinite(self.apparent_alteration) and 0.0 <= self.apparent_alteration <= math.pi):
+            raise ValueError(f"apparent_alteration = {self.apparent_alteration!r} rad must be in [0, pi]")
+        if not (math.isfinite(self.apparent_speed_reduction) and 0.0 <= self.apparent_speed_reduction <= 1.0):
+            raise ValueError(f"apparent_speed_reduction = {self.apparent_speed_reduction!r} must be in [0, 1]")
+        if not (math.isfinite(self.stand_on_release_range) and self.stand_on_release_range >= 0.0):
+            raise ValueError(f"stand_on_release_range = {self.stand_on_release_range!r} m must be >= 0")
+        if not (math.isfinite(self.hold_cost) and self.hold_cost >= 0.0):
+            raise ValueError(f"hold_cost = {self.hold_cost!r} rad must be finite and >= 0")
+
+
+@dataclass(frozen=True, eq=False)
+class RuleConstraints:
+    """What the Rules allow at one decision.
+
+    Attributes
+    ----------
+    encounters
+        (K,) :class:`Encounter` codes, own ship's view; ``NONE`` where there is no risk of
+        collision.
+    released
+        (K,) whether a stand-on own ship is released (Rule 17(a)(ii)/(b)) from that target.
+    row_complies
+        (I, K) whether own strategy i complies with the rule towards target k.
+    column_assumed
+        (K, J) which target strategies the game assumes for target k.
+    constrains
+        (K,) whether target k constrains acceptability (False: stand on, not yet released).
+    held_row
+        The own strategy in force ("keep course and speed").
+    """
+
+    encounters: np.ndarray
+    released: np.ndarray
+    row_complies: np.ndarray
+    column_assumed: np.ndarray
+    constrains: np.ndarray
+    held_row: int = 0
+
+    @property
+    def complying_rows(self) -> np.ndarray:
+        """(I,) own strategies that comply with every target's rule."""
+        return self.row_complies.all(axis=1)
+
+    def broken_rules(self) -> np.ndarray:
+        """(I,) how many targets' rules each own strategy breaks."""
+        return np.count_nonzero(~self.row_complies, axis=1)
+
+
+def _give_way_actions(alterations: np.ndarray, speeds: np.ndarray, rules: RuleParameters,
+                      either_side: bool) -> np.ndarray:
+    """Readily apparent actions (Rule 8(b)): a large enough alteration (to starboard unless
+    ``either_side``), or a large enough speed reduction without a turn to port."""
+    slow = speeds <= 1.0 - rules.apparent_speed_reduction + 1e-12
+    tolerance = 1e-9
+    if either_side:
+        return (np.abs(alterations) >= rules.apparent_alteration - tolerance) | slow
+    return (alterations >= rules.apparent_alteration - tolerance) | (slow & (alterations >= -tolerance))
+
+
+def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.ndarray,
+                     own_alterations: np.ndarray, own_speeds: np.ndarray, held_row: int,
+                     target_alterations: np.ndarray, target_speeds: np.ndarray,
+                     course_keeping_index: int, rules: RuleParameters) -> RuleConstraints:
+    """The table of the module docstring for one decision.
+
+    ``encounters`` (K,) from the own ship's view, ``at_risk`` (K,) risk of collision on the
+    order in force, ``released`` (K,) the release of a stand-on own ship; own strategies
+    (I,) and target strategies (J,) as alterations and speed fractions; ``held_row`` the own
+    strategy in force ("keep course and speed").
+    """
+    k_count, i_count, j_count = encounters.size, own_alterations.size, target_alterations.size
+    roles = np.where(at_risk, encounters, int(Encounter.NONE))
+    rows = np.ones((i_count, k_count), dtype=bool)
+    columns = np.zeros((k_count, j_count), dtype=bool)
+    columns[:, course_keeping_index] = True            # no role: course keeping only
+    constrains = np.ones(k_count, dtype=bool)
+    starboard = _give_way_actions(own_alterations, own_speeds, rules, either_side=False)
+    either = _give_way_actions(own_alterations, own_speeds, rules, either_side=True)
+    target_starboard = _give_way_actions(target_alterations, target_speeds, rules, either_side=False)
+    target_either = _give_way_actions(target_alterations, target_speeds, rules, either_side=True)
+    keep = np.zeros(j_count, dtype=bool)
+    keep[course_keeping_index] = True
+    hold = np.zeros(i_count, dtype=bool)
+    hold[held_row] = True
+    not_to_port = own_alterations >= own_alterations[held_row] - 1e-9
+    for k, role in enumerate(roles):
+        if role == Encounter.HEAD_ON:
+            rows[:, k], columns[k] = starboard, target_starboard | keep
+        elif role == Encounter.CROSSING_GIVE_WAY:
+            rows[:, k], columns[k] = starboard, keep
+        elif role == Encounter.OVERTAKING:
+            rows[:, k], columns[k] = either, keep
+        elif role == Encounter.CROSSING_STAND_ON:
+            rows[:, k] = not_to_port if released[k] else hold
+            columns[k] = target_starboard | keep
+            constrains[k] = bool(released[k])
+        elif role == Encounter.OVERTAKEN:
+            rows[:, k] = True if released[k] else hold
+            columns[k] = target_either | keep
+            constrains[k] = bool(released[k])
+    return RuleConstraints(encounters=roles.astype(np.int8), released=np.asarray(released, bool),
+                           row_complies=rows, column_assumed=columns, constrains=constrains,
+                           held_row=int(held_row))
+
+
+def own_encounters(own_north: float, own_east: float, own_course: float, own_speed: float,
+                   target_north: np.ndarray, target_east: np.ndarray, target_course: np.ndarray,
+                   target_speed: np.ndarray, rules: RuleParameters) -> np.ndarray:
+    """(K,) encounter of the own ship with each target, own ship's view (Rules 13–15)."""
+    return classify_encounters(own_north, own_east, own_course, own_speed, target_north, target_east,
+                               target_course, target_speed, head_on_sector=rules.head_on_sector,
+                               overtaking_sector=rules.overtaking_sector)
