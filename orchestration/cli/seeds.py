@@ -12,6 +12,11 @@ from .options import add_sweep_options, comma_list, failed_runs_status, progress
 __all__ = ["cmd_seeds", "register"]
 
 
+def _sets(text: str) -> tuple[str, ...]:
+    """``--sets``: Table 2 letters ("ABCDE"), or "colregs" (the COLREG action space)."""
+    return ("colregs",) if text.strip().lower() == "colregs" else tuple(text.upper())
+
+
 def register(sub) -> None:
     """Add the ``seeds`` subcommand."""
     p = sub.add_parser("seeds", help="a controlled scenario (default Table 1) over many seeds: "
@@ -22,7 +27,8 @@ def register(sub) -> None:
                    "it runs only what is missing")
     p.add_argument("--seeds", default="1-20", help="seeds: ranges and lists, e.g. 1-20 or 1,2,5 "
                    "(default 1-20)")
-    p.add_argument("--sets", default="ABCDE", help="strategy sets (default ABCDE)")
+    p.add_argument("--sets", default="ABCDE", help="strategy sets: letters of Table 2's, or "
+                   "'colregs' for the action space with both sides and speed (default ABCDE)")
     p.add_argument("--variants", type=comma_list, default=None,
                    help="comma-separated subset of NG, G, G-min-risk, G-article, G-article-min-risk "
                         "(default all)")
@@ -42,7 +48,7 @@ def cmd_seeds(args) -> int:
         raise InvalidInputError(f"--variants {','.join(args.variants)}: each must be one of "
                                 f"{', '.join(VARIANT_NAMES)}")
     variants = tuple(VARIANT_NAMES[v] for v in dict.fromkeys(args.variants)) if args.variants else VARIANTS
-    config = SeedsConfig(seeds=parse_seeds(args.seeds), sets=tuple(args.sets.upper()), variants=variants,
+    config = SeedsConfig(seeds=parse_seeds(args.seeds), sets=_sets(args.sets), variants=variants,
                          engine=args.engine, retries=args.retries,
                          control_overrides=parse_control_overrides(args.control))
     result = run_seeds(args.out, config, scenario_path=args.scenario, scheduler=args.scheduler,

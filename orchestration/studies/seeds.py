@@ -19,7 +19,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from navgame.models.strategies import STRATEGY_SETS
+from navgame.models.strategies import NAMED_SETS, STRATEGY_SETS
 
 from ..errors import InvalidInputError
 from ..files import atomic_write_text
@@ -68,10 +68,10 @@ class SeedsConfig:
     control_overrides: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        bad = [s for s in self.sets if s not in STRATEGY_SETS]
+        bad = [s for s in self.sets if s not in NAMED_SETS]
         if bad or not self.sets or len(set(self.sets)) != len(self.sets):
             raise InvalidInputError(f"--sets {''.join(self.sets)!r}: give distinct letters of "
-                                    f"{''.join(STRATEGY_SETS)}")
+                                    f"{''.join(STRATEGY_SETS)}, or colregs")
         if self.engine not in ENGINES:
             raise InvalidInputError(f"--engine {self.engine!r}: choose one of {', '.join(ENGINES)}")
         if self.retries < 0:
@@ -125,7 +125,7 @@ def execute_run(run: SeedRun, runs_dir: str, fingerprint: str, engine: str, code
     record = {"format": RUN_FORMAT, "run_id": run.run_id, "fingerprint": fingerprint, "code": code,
               "strategy_set": run.strategy_set, "algorithm": run.algorithm,
               "selection": run.selection, "rule": run.rule, "seed": run.seed,
-              "n_strategies": STRATEGY_SETS[run.strategy_set].strategy_count,
+              "n_strategies": NAMED_SETS[run.strategy_set].strategy_count,
               **{key: summary[key] for key in SUMMARY_KEYS if key in summary},
               "worker": {"host": socket.gethostname(), "pid": os.getpid()}}
     store.write_run_file(Path(runs_dir), record)

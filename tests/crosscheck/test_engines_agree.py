@@ -6,7 +6,7 @@ from navgame.orchestration.runs.run import RunOptions, simulate
 from navgame.orchestration.scenario.model import load_scenario, packaged_scenario, scenario_from_dict
 
 
-def reduced_table1(n_targets=5, stop_time_s=900, strategy_set="D", algorithm="G"):
+def reduced_table1(n_targets=5, stop_time_s=900, strategy_set="D", algorithm="G", rules="article"):
     """Table 1 with its first targets only and a shorter run (for CI)."""
     import tomllib
     data = tomllib.loads(packaged_scenario("lisowski2023_table1.toml").read_text())
@@ -14,6 +14,7 @@ def reduced_table1(n_targets=5, stop_time_s=900, strategy_set="D", algorithm="G"
     data["simulation"]["stop_time_s"] = stop_time_s
     data["control"]["strategy_set"] = strategy_set
     data["control"]["algorithm"] = algorithm
+    data["control"]["rules"] = rules
     return scenario_from_dict(data, "reduced_table1")
 
 
@@ -36,3 +37,19 @@ def test_demo_scenario_engines_agree(fmu_dir):
     fmu, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
     inproc, _ = simulate(scenario, RunOptions(engine="inprocess", progress=False))
     np.testing.assert_array_equal(fmu.values[:fmu.rows], inproc.values[:inproc.rows])
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_engines_agree_with_the_rules_both_sides_and_speed(fmu_dir, algorithm):
+    """rules = colregs over the colregs action space: the speed order reaches the ship through
+    the FMUs as in process, and the ship really changed speed."""
+    scenario = reduced_table1(n_targets=14, stop_time_s=1200, strategy_set="colregs",
+                              algorithm=algorithm, rules="colregs")
+    fmu, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
+    inproc, _ = simulate(scenario, RunOptions(engine="inprocess", progress=False))
+    assert fmu.complete and inproc.complete, (fmu.error, inproc.error)
+    assert fmu.columns == inproc.columns
+    np.testing.assert_array_equal(fmu.values[:fmu.rows], inproc.values[:inproc.rows])
+    speed = fmu.column("own.speed_over_ground")
+    assert speed.min() < 0.9 * speed[0]
+    assert "controller.track[1].encounter" in fmu.columns
