@@ -266,8 +266,9 @@ def system_from_scenario(scenario: Scenario, *, capacity: int, with_tracker: boo
         connections += [Connection(TRACKER, f"track[{k}].{v}", CONTROLLER, f"track[{k}].{v}")
                         for k in range(1, len(names) + 1) for v in TRACK_OUTPUTS]
         connections.append(Connection(CONTROLLER, "course_order", OWN, "course_order"))
-        # -1 (no order) unless the strategy set has speed levels: the ship then keeps its speed
-        connections.append(Connection(CONTROLLER, "speed_order", OWN, "speed_order"))
+        if control_strategies(scenario.control).changes_speed:
+            # without speed levels the controller orders none (-1) and the ship keeps its speed
+            connections.append(Connection(CONTROLLER, "speed_order", OWN, "speed_order"))
         probes += [Probe(CONTROLLER, v) for v in CONTROLLER_OUTPUTS]
         per_slot = PREDICTION_OUTPUTS
         if control_strategies(scenario.control).changes_speed:
