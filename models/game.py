@@ -9,7 +9,7 @@ of the equivalence of the programming problem and the game problem", 1951)::
     minimise  v   over (p, v)
     subject to  Rᵀ p <= v 1,   Σ p = 1,   p >= 0
 
-solved by HiGHS through ``highspy`` (one solver object per thread, console output off; the
+solved by HiGHS through ``highspy`` (a fresh solver object per solve, console output off; the
 model is passed column-wise, no per-call parsing: ``scipy.optimize.linprog(method="highs")``
 runs the same solver with 1–5 ms of fixed cost per call, more than the solve itself on these
 games, docs/architecture.md §4). Its dual is the maximiser's LP
@@ -85,8 +85,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-
-import threading
 
 import highspy
 import numpy as np
@@ -186,17 +184,13 @@ def dominated_columns(matrix: np.ndarray) -> np.ndarray:
     return drop
 
 
-_SOLVERS = threading.local()
-
-
 def _highs() -> highspy.Highs:
-    """This thread's HiGHS instance (created once: its construction costs more than a solve)."""
-    solver = getattr(_SOLVERS, "highs", None)
-    if solver is None:
-        solver = highspy.Highs()
-        for name, value in HIGHS_OPTIONS.items():
-            solver.setOptionValue(name, value)
-        _SOLVERS.highs = solver
+    """A new HiGHS instance with :data:`HIGHS_OPTIONS` (0.14 ms: a fresh one per solve is
+    cheaper than keeping one per thread, whose destructor would then run when a host's worker
+    thread ends, without a Python thread state: libcosim crashed on exactly that)."""
+    solver = highspy.Highs()
+    for name, value in HIGHS_OPTIONS.items():
+        solver.setOptionValue(name, value)
     return solver
 
 
