@@ -57,8 +57,28 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # SIGINT before the policy's handler was installed
         print("navgame: interrupted by SIGINT during start-up; nothing written", file=sys.stderr)
         return 130
+    except Exception as exc:
+        # A signal's Interrupted raised inside a C extension's initialisation comes back as that
+        # extension's error (highspy: "ImportError: initialization failed", caused by it)
+        interrupted = _interrupted_in_chain(exc)
+        if interrupted is None:
+            raise
+        POLICY.enter("exit", "defer")
+        print(f"navgame: {interrupted}", file=sys.stderr)
+        return interrupted.exit_status
     POLICY.enter("exit", "defer")
     return _signal_status(code)
+
+
+def _interrupted_in_chain(exc: BaseException) -> Interrupted | None:
+    """The :class:`Interrupted` that caused ``exc`` (its ``__cause__``/``__context__`` chain), if any."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, Interrupted):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 def _signal_status(code) -> int:

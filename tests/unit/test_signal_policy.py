@@ -143,3 +143,27 @@ def test_staged_directory_into_earlier_results_keeps_them_when_cut(tmp_path):
     assert (out / "summary.json").read_text() == "new"
     assert not (out / "trajectory.png").exists() and (out / "notes.txt").read_text() == "the user's"
     assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "summary.json"]
+
+
+def test_an_interrupt_inside_an_extensions_import_is_still_an_interrupt(monkeypatch, capsys):
+    """A signal during a C extension's initialisation (highspy's, in CI) surfaces as that
+    extension's ImportError caused by the Interrupted: the CLI still exits 130 with one line."""
+    from navgame.orchestration.cli import main as cli
+
+    def failing_import():
+        try:
+            raise Interrupted("SIGINT", "start-up")
+        except Interrupted as exc:
+            raise ImportError("initialization failed") from exc
+
+    monkeypatch.setattr(cli, "build_parser", failing_import)
+    assert cli.main(["run", "x.toml"]) == 130
+    err = capsys.readouterr().err
+    assert err.startswith("navgame: interrupted by SIGINT during start-up") and "Traceback" not in err
+
+    def other_failure():
+        raise ImportError("a real import error")
+
+    monkeypatch.setattr(cli, "build_parser", other_failure)
+    with pytest.raises(ImportError, match="a real import error"):
+        cli.main(["run", "x.toml"])
