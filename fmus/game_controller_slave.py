@@ -26,7 +26,8 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``target_min_speed``/``target_speed_step``, ``speed_cost``, ``reference_speed``,
   ``speed_change_rate``, and ``rules`` (Integer: 0 = article, 1 = colregs) with the Rules'
   ``head_on_sector``, ``overtaking_sector``, ``apparent_alteration``,
-  ``apparent_speed_reduction``, ``stand_on_release_range`` and ``hold_cost``.
+  ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost`` and
+  ``release_lookahead``.
 * outputs ``course_order``, ``speed_order`` (m/s; -1 = no order: connect it to the
   ShipDynamics ``speed_order``, which then keeps its speed), ``course_alteration`` (rad),
   ``game_value``, ``max_risk``,
@@ -97,6 +98,8 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
                                              "this range at the latest (Rule 17(a)(ii))"),
     ("hold_cost", math.radians(30.0), "rules = colregs: the order in force is kept while it is safe "
                                       "and costs at most this more than the cheapest (rad; Rule 8(b))"),
+    ("release_lookahead", 120.0, "rules = colregs: a stand-on own ship is released when, holding "
+                                 "its order this much longer, nothing would keep D_s (s; Rule 17)"),
 )
 PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time": "s",
                    "decision_period": "s",
@@ -104,7 +107,7 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
                    "hysteresis": "m", "own_port_max_alteration": "rad", "speed_cost": "rad",
                    "reference_speed": "m/s", "speed_change_rate": "m/s2", "head_on_sector": "rad",
                    "overtaking_sector": "rad", "apparent_alteration": "rad",
-                   "stand_on_release_range": "m", "hold_cost": "rad",
+                   "stand_on_release_range": "m", "hold_cost": "rad", "release_lookahead": "s",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),

@@ -35,10 +35,13 @@ still complies and keeps D_s and its manoeuvre cost is within ``hold_cost`` (30Â
 cheapest such strategy's (:func:`navgame.models.game.choose`, ``chosen_by = "held"``).
 
 *Release* (Rule 17(a)(ii) and (b)): a stand-on own ship may act once the give-way vessel is
-evidently not acting. navgame releases it at the last decision at which its own action alone
-can still keep ``D_s``: when, after holding its order for one more decision period, no own
-strategy would keep ``D_s`` from the target keeping course; or, as a backstop, inside
-``stand_on_release_range``. Before the release a stand-on target does not constrain the
+evidently not acting. navgame releases it shortly before the last moment at which its own
+action alone can still keep ``D_s``: when, after holding its order for ``release_lookahead``
+more (120 s, two decision periods), no own strategy would keep ``D_s`` from the target keeping
+course; or, as a backstop, inside ``stand_on_release_range``. With one period the release came
+too late on the standard crossing stand-on situations the give-way ship never acts in (0.79 and
+0.38 nm in ``crossing_stand_on_x120_k12_t18`` and ``x150_k07_t12``; 1.08 and 1.22 nm with two,
+docs/colregs_control.md): the prediction turns the own ship at once, the ship does not. Before the release a stand-on target does not constrain the
 acceptability of own strategies (the give-way vessel is expected to act); after it, it
 constrains like any target, and G hedges against its not acting.
 
@@ -79,6 +82,7 @@ class RuleParameters:
     apparent_speed_reduction: float = 0.5
     stand_on_release_range: float = nm_to_m(2.0)
     hold_cost: float = math.radians(30.0)
+    release_lookahead: float = 120.0
 
     def __post_init__(self):
         for name in ("head_on_sector", "overtaking_sector"):
@@ -93,6 +97,8 @@ class RuleParameters:
             raise ValueError(f"stand_on_release_range = {self.stand_on_release_range!r} m must be >= 0")
         if not (math.isfinite(self.hold_cost) and self.hold_cost >= 0.0):
             raise ValueError(f"hold_cost = {self.hold_cost!r} rad must be finite and >= 0")
+        if not (math.isfinite(self.release_lookahead) and self.release_lookahead > 0.0):
+            raise ValueError(f"release_lookahead = {self.release_lookahead!r} s must be finite and > 0")
 
 
 @dataclass(frozen=True, eq=False)

@@ -632,7 +632,8 @@ class ControllerParameters:
             reference_speed=real["reference_speed"], speed_change_rate=real["speed_change_rate"],
             colregs=RuleParameters(real["head_on_sector"], real["overtaking_sector"],
                                    real["apparent_alteration"], real["apparent_speed_reduction"],
-                                   real["stand_on_release_range"], real["hold_cost"]),
+                                   real["stand_on_release_range"], real["hold_cost"],
+                                   real["release_lookahead"]),
             safe_distance=real["safe_distance"], safe_distance_margin=real["safe_distance_margin"],
             safe_time=real["safe_time"],
             weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
@@ -653,7 +654,7 @@ FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max
                         "own_speed_step", "target_min_speed", "target_speed_step", "speed_cost",
                         "reference_speed", "speed_change_rate", "head_on_sector",
                         "overtaking_sector", "apparent_alteration", "apparent_speed_reduction",
-                        "stand_on_release_range", "hold_cost")
+                        "stand_on_release_range", "hold_cost", "release_lookahead")
 
 
 def flat_code(name: str, choice: str) -> int:
@@ -939,8 +940,8 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
     the target keeping course, on the order in force or on the route (so that a give-way action
     is kept until the route is clear, Rule 8(d)). The encounter is classified with the own ship
     on its route, and a target slower than :data:`NOT_UNDER_WAY` has no role. A stand-on own ship is released from target k
-    inside ``stand_on_release_range``, or when, after holding its order for one more decision
-    period, no own strategy would keep D_s from k keeping course (Rule 17(a)(ii), (b)).
+    inside ``stand_on_release_range``, or when, after holding its order for ``release_lookahead``
+    more, no own strategy would keep D_s from k keeping course (Rule 17(a)(ii), (b)).
     """
     rules = params.colregs
     j0 = matrix.course_keeping_index
@@ -962,7 +963,7 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
     released = stand_on & (situation.ranges <= rules.stand_on_release_range)
     waiting = np.flatnonzero(stand_on & ~released)
     if waiting.size:
-        later = _risk_matrix(_subset(situation, waiting), params, params.decision_period)
+        later = _risk_matrix(_subset(situation, waiting), params, rules.release_lookahead)
         # the strategies a released ship may take: not to port of its order for a crossing
         # vessel on its port side (Rule 17(c)), any for an overtaking one
         not_to_port = matrix.own_alterations >= matrix.own_alterations[held_row] - 1e-9

@@ -104,6 +104,8 @@ class Behaviour(_Strict):
     stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 2.0
     #: keep the order in force while safe and within this cost of the cheapest (Rule 8(b))
     hold_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
+    #: a stand-on own ship is released when, holding this much longer, nothing would keep D_s
+    release_lookahead_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 120.0
     random_mean_interval_s: Annotated[float, Field(gt=0.0, le=86400.0)] = 600.0
 
     @model_validator(mode="after")
@@ -178,6 +180,8 @@ class Control(_Strict):
     stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 2.0
     #: keep the order in force while safe and within this cost of the cheapest (Rule 8(b))
     hold_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
+    #: a stand-on own ship is released when, holding this much longer, nothing would keep D_s
+    release_lookahead_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 120.0
     selection: Literal[SELECTIONS] = "min-deviation"
     #: fallback (b), nothing safe against course keeping: "latest-conflict" (default), "max-dcpa"
     #: or "game" (the article read literally); docs/architecture.md §4, navgame.models.game

@@ -147,6 +147,7 @@ def controller_parameters(scenario: Scenario) -> dict:
         "apparent_speed_reduction": c.apparent_speed_reduction_pct / 100.0,
         "stand_on_release_range": nm_to_m(c.stand_on_release_range_nm),
         "hold_cost": deg_to_rad(c.hold_cost_deg),
+        "release_lookahead": c.release_lookahead_s,
         "safe_distance": nm_to_m(c.safe_distance_nm),
         "safe_distance_margin": nm_to_m(c.safe_distance_margin_nm),
         "safe_time": minutes_to_s(c.safe_time_min),

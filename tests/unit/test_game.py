@@ -546,7 +546,8 @@ def test_flat_parameters_round_trip_with_codes_from_the_choice_tuples():
                   safe_distance=DS, safe_time=360.0, decision_period=60.0, decision_horizon=1200.0,
                   own_port_max_alteration=math.radians(30), own_min_speed=0.5, own_speed_step=0.25,
                   target_min_speed=1.0, target_speed_step=0.25, reference_speed=6.0,
-                  stand_on_release_range=3704.0, hold_cost=0.5)
+                  stand_on_release_range=3704.0, hold_cost=0.5,
+                  release_lookahead=120.0)
     for name, choices in FLAT_CODES.items():
         for code, choice in enumerate(choices):
             params = ControllerParameters.from_flat({**values, **{n: 0 for n in FLAT_CODES}, name: code})
