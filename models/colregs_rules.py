@@ -150,6 +150,11 @@ def _give_way_actions(alterations: np.ndarray, speeds: np.ndarray, rules: RulePa
     return (alterations >= rules.apparent_alteration - tolerance) | (slow & (alterations >= -tolerance))
 
 
+def not_to_port_of(own_alterations: np.ndarray, held_row: int) -> np.ndarray:
+    """(I,) the own strategies that do not turn to port of the order in force (Rule 17(c))."""
+    return own_alterations >= own_alterations[held_row] - 1e-9
+
+
 def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.ndarray,
                      own_alterations: np.ndarray, own_speeds: np.ndarray, held_row: int,
                      target_alterations: np.ndarray, target_speeds: np.ndarray,
@@ -175,7 +180,7 @@ def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.n
     keep[course_keeping_index] = True
     hold = np.zeros(i_count, dtype=bool)
     hold[held_row] = True
-    not_to_port = own_alterations >= own_alterations[held_row] - 1e-9
+    not_to_port = not_to_port_of(own_alterations, held_row)
     for k, role in enumerate(roles):
         if role == Encounter.HEAD_ON:
             rows[:, k], columns[k] = starboard, target_starboard | keep

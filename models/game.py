@@ -90,7 +90,8 @@ import highspy
 import numpy as np
 
 from .colregs import Encounter
-from .colregs_rules import RULES, RuleConstraints, RuleParameters, own_encounters, rule_constraints
+from .colregs_rules import (RULES, RuleConstraints, RuleParameters, not_to_port_of, own_encounters,
+                            rule_constraints)
 from .risk import RiskMatrix, RiskWeights, TrackedSituation, risk_matrix
 from .hull import IMO_STOPPING_DECELERATION
 from .strategies import StrategySet, strategy_set
@@ -843,11 +844,17 @@ def _held_in_force(decision: Decision, params: ControllerParameters, held: int,
     return replace(decision, strategy_index=held, course_alteration=alteration,
                    course_order=wrap_to_2pi(params.reference_course + alteration),
                    speed_factor=factor, chosen_by="held",
-                   speed_order=factor * params.reference_speed if params.reference_speed > 0.0 else -1.0,
+                   speed_order=_speed_order(params, factor),
                    max_risk=float(game[held, column]),
                    most_dangerous=assumed.column_target(column, params.course_keeping_only),
                    predicted_dcpa=_readonly(reported.dcpa[held, :, j0]),
                    predicted_tcpa=_readonly(reported.tcpa[held, :, j0]))
+
+
+def _speed_order(params: ControllerParameters, factor: float) -> float:
+    """The order of speed fraction ``factor``: ``f · u_ref``, -1 (no order) without a reference
+    speed (:func:`decide` then orders a reduced speed from the measured one)."""
+    return factor * params.reference_speed if params.reference_speed > 0.0 else -1.0
 
 
 def _readonly_codes(codes: np.ndarray) -> np.ndarray:
@@ -913,8 +920,7 @@ def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | No
                     predicted_dcpa=_readonly(reported.dcpa[chosen, :, j0]),
                     predicted_tcpa=_readonly(reported.tcpa[chosen, :, j0]),
                     chosen_by=chosen_by, speed_factor=factor,
-                    speed_order=factor * params.reference_speed if params.reference_speed > 0.0
-                    else -1.0)
+                    speed_order=_speed_order(params, factor))
 
 
 def _risk_matrix(situation: TrackedSituation, params: ControllerParameters,
@@ -966,7 +972,7 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         later = _risk_matrix(_subset(situation, waiting), params, rules.release_lookahead)
         # the strategies a released ship may take: not to port of its order for a crossing
         # vessel on its port side (Rule 17(c)), any for an overtaking one
-        not_to_port = matrix.own_alterations >= matrix.own_alterations[held_row] - 1e-9
+        not_to_port = not_to_port_of(matrix.own_alterations, held_row)
         crossing = encounters[waiting] == int(Encounter.CROSSING_STAND_ON)
         allowed = np.where(crossing[None, :], not_to_port[:, None], True)
         released[waiting] = ~acceptable_per_target(later, params, allowed)

@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -224,8 +225,10 @@ class StrategySet:
         :attr:`target_alterations`."""
         return self._target_steps()
 
-    def _own_grid(self) -> tuple[np.ndarray, np.ndarray]:
-        """Own (alterations, speed fractions) in the order of the manoeuvre cost."""
+    @cached_property
+    def _own_grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Own (alterations, speed fractions, manoeuvre costs) in the order of the cost, computed
+        once per set (read-only: every decision reads them)."""
         steps = np.arange(-self._port_steps(), self._own_steps() + 1)
         levels = self._own_levels()
         k, f = np.meshgrid(steps, levels, indexing="ij")
@@ -234,24 +237,26 @@ class StrategySet:
         # keys, the last first: cost, then full speed (a course alteration is the more apparent
         # action, Rule 8(b)), the smaller alteration, starboard
         order = np.lexsort((k < 0, np.abs(k), -f, cost))
-        return k[order] * self.own_alteration_step, f[order]
+        grid = (k[order] * self.own_alteration_step, f[order], cost[order])
+        for array in grid:
+            array.flags.writeable = False
+        return grid
 
     @property
     def own_alterations(self) -> np.ndarray:
         """Own alterations ``Δψ₀ⁱ`` (rad) in the order of the manoeuvre cost, from 0 (for the
         article's sets: ascending from 0)."""
-        return self._own_grid()[0]
+        return self._own_grid[0]
 
     @property
     def own_costs(self) -> np.ndarray:
         """Manoeuvre cost ``|Δψ| + speed_cost · (1 − f)`` (rad) of each own strategy (ascending)."""
-        alterations, factors = self._own_grid()
-        return np.abs(alterations) + self.speed_cost * (1.0 - factors)
+        return self._own_grid[2]
 
     @property
     def own_speed_factors(self) -> np.ndarray:
         """Own speed fractions (I,) of the reference speed, row by row with :attr:`own_alterations`."""
-        return self._own_grid()[1]
+        return self._own_grid[1]
 
     @property
     def target_alterations(self) -> np.ndarray:
