@@ -26,8 +26,8 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``target_min_speed``/``target_speed_step``, ``speed_cost``, ``reference_speed``,
   ``speed_change_rate``, and ``rules`` (Integer: 0 = article, 1 = colregs) with the Rules'
   ``head_on_sector``, ``overtaking_sector``, ``apparent_alteration``,
-  ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost`` and
-  ``release_lookahead``.
+  ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost``,
+  ``release_lookahead``, ``closing_alteration`` and ``closing_hysteresis``.
 * outputs ``course_order``, ``speed_order`` (m/s; -1 = no order: connect it to the
   ShipDynamics ``speed_order``, which then keeps its speed), ``course_alteration`` (rad),
   ``game_value``, ``max_risk``,
@@ -40,7 +40,8 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``.predicted_tcpa`` (the ordered strategy's DCPA and TCPA with that target keeping course; -1
   when the slot is not a target); with ``rules = colregs`` ``rules_set_aside`` (Boolean) and per
   slot ``track[k].encounter`` (Integer, :class:`navgame.models.colregs.Encounter`),
-  ``track[k].released`` and ``track[k].rule_set_aside`` (Boolean).
+  ``track[k].released``, ``track[k].rule_set_aside`` and ``track[k].closing`` (Boolean: seen to
+  alter towards the own ship).
 """
 from __future__ import annotations
 
@@ -100,6 +101,12 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
                                       "and costs at most this more than the cheapest (rad; Rule 8(b))"),
     ("release_lookahead", 120.0, "rules = colregs: a stand-on own ship is released when, holding "
                                  "its order this much longer, nothing would keep D_s (s; Rule 17)"),
+    ("closing_alteration", math.radians(10.0), "rules = colregs: a target whose course changes "
+                                               "this much towards the own ship between decisions "
+                                               "is closing (rad; Rule 17(a)(ii); 0 = off)"),
+    ("closing_hysteresis", nm_to_m(0.1), "rules = colregs, G with a closing target: the order in "
+                                         "force is kept while its predicted distance is within "
+                                         "this of the best (m)"),
 )
 PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time": "s",
                    "decision_period": "s",
@@ -107,7 +114,8 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
                    "hysteresis": "m", "own_port_max_alteration": "rad", "speed_cost": "rad",
                    "reference_speed": "m/s", "speed_change_rate": "m/s2", "head_on_sector": "rad",
                    "overtaking_sector": "rad", "apparent_alteration": "rad",
-                   "stand_on_release_range": "m", "hold_cost": "rad", "release_lookahead": "s",
+                   "stand_on_release_range": "m", "hold_cost": "rad", "release_lookahead": "s", "closing_alteration": "rad",
+                   "closing_hysteresis": "m",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),
@@ -224,6 +232,11 @@ class GameControllerSlave(NavgameSlave):
                                  description="rules = colregs: the order breaks the rule towards "
                                              "this target (Rule 2(b))")
                              for k in range(1, self.capacity + 1)]
+        self.vr_closing = [out(f"track[{k}].closing", "output", False, kind=Boolean,
+                               description="rules = colregs: this target was seen to alter towards "
+                                           "the own ship (Rule 17(a)(ii)); G assumes it replies "
+                                           "every period")
+                           for k in range(1, self.capacity + 1)]
         self.vr_predicted = {name: [out(f"track[{k}].predicted_{name}", "output", -1.0, unit=unit,
                                         description=f"predicted {name.upper()} of the ordered "
                                                     "strategy with this target keeping course; "
@@ -269,7 +282,7 @@ class GameControllerSlave(NavgameSlave):
             own_north=north, own_east=east, own_speed=speed, own_course=course,
             target_north=north + field["range"] * np.cos(field["bearing"]),
             target_east=east + field["range"] * np.sin(field["bearing"]),
-            target_speed=field["speed"], target_course=field["course"])
+            target_speed=field["speed"], target_course=field["course"], target_ids=slots)
 
     def step(self, current_time: float, step_size: float) -> None:
         if not self.controller.is_due(current_time):
@@ -301,7 +314,8 @@ class GameControllerSlave(NavgameSlave):
         values[self.vr_rules_set_aside] = bool(decision.rules_set_aside)
         for vrs, per_target, empty in ((self.vr_encounter, decision.encounters, 0),
                                        (self.vr_released, decision.released, False),
-                                       (self.vr_set_aside, decision.set_aside, False)):
+                                       (self.vr_set_aside, decision.set_aside, False),
+                                       (self.vr_closing, decision.closing, False)):
             for vr in vrs:
                 values[vr] = empty
             for index, slot in enumerate((slots or ()) if per_target.size else ()):

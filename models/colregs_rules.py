@@ -45,6 +45,13 @@ docs/colregs_control.md): the prediction turns the own ship at once, the ship do
 acceptability of own strategies (the give-way vessel is expected to act); after it, it
 constrains like any target, and G hedges against its not acting.
 
+A target seen to *close* (:func:`closing_manoeuvres`: a course change of ``closing_alteration``
+or more between decisions that raises eq. (6)'s risk against the own ship) releases a stand-on
+own ship at once: the give-way vessel is evidently not taking appropriate action, it is making
+things worse. G then predicts that target as replying at every period
+(:mod:`navgame.models.pursuit`, :func:`navgame.models.game.pursued`) and holds its order within
+``closing_hysteresis`` of the best.
+
 When no complying strategy keeps ``D_s`` (Rule 2(b): the rules give way to the safety of
 navigation), :func:`navgame.models.game.choose` takes the acceptable strategy that breaks the
 fewest targets' rules, and the decision log records whose rule was set aside.
@@ -66,6 +73,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .colregs import Encounter, classify_encounters
+from .kinematics import cpa
+from .risk import RiskWeights, TrackedSituation, collision_risk
 from .units import nm_to_m
 
 #: How the decision reads the Rules: "article" (none: the article's game) or "colregs".
@@ -83,6 +92,8 @@ class RuleParameters:
     stand_on_release_range: float = nm_to_m(2.0)
     hold_cost: float = math.radians(30.0)
     release_lookahead: float = 120.0
+    closing_alteration: float = math.radians(10.0)
+    closing_hysteresis: float = nm_to_m(0.1)
 
     def __post_init__(self):
         for name in ("head_on_sector", "overtaking_sector"):
@@ -99,6 +110,11 @@ class RuleParameters:
             raise ValueError(f"hold_cost = {self.hold_cost!r} rad must be finite and >= 0")
         if not (math.isfinite(self.release_lookahead) and self.release_lookahead > 0.0):
             raise ValueError(f"release_lookahead = {self.release_lookahead!r} s must be finite and > 0")
+        if not (math.isfinite(self.closing_hysteresis) and self.closing_hysteresis >= 0.0):
+            raise ValueError(f"closing_hysteresis = {self.closing_hysteresis!r} m must be finite and >= 0")
+        if not (math.isfinite(self.closing_alteration) and 0.0 <= self.closing_alteration <= math.pi):
+            raise ValueError(f"closing_alteration = {self.closing_alteration!r} rad must be in [0, pi]"
+                             " (0: off)")
 
 
 @dataclass(frozen=True, eq=False)
@@ -158,13 +174,15 @@ def not_to_port_of(own_alterations: np.ndarray, held_row: int) -> np.ndarray:
 def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.ndarray,
                      own_alterations: np.ndarray, own_speeds: np.ndarray, held_row: int,
                      target_alterations: np.ndarray, target_speeds: np.ndarray,
-                     course_keeping_index: int, rules: RuleParameters) -> RuleConstraints:
+                     course_keeping_index: int, rules: RuleParameters,
+                     closing: np.ndarray | None = None) -> RuleConstraints:
     """The table of the module docstring for one decision.
 
     ``encounters`` (K,) from the own ship's view, ``at_risk`` (K,) risk of collision on the
     order in force, ``released`` (K,) the release of a stand-on own ship; own strategies
     (I,) and target strategies (J,) as alterations and speed fractions; ``held_row`` the own
-    strategy in force ("keep course and speed").
+    strategy in force ("keep course and speed"); ``closing`` (K,) the targets seen to close,
+    for which every target strategy is assumed (whatever their role: they do not follow it).
     """
     k_count, i_count, j_count = encounters.size, own_alterations.size, target_alterations.size
     roles = np.where(at_risk, encounters, int(Encounter.NONE))
@@ -196,9 +214,44 @@ def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.n
             rows[:, k] = True if released[k] else hold
             columns[k] = target_either | keep
             constrains[k] = bool(released[k])
+    if closing is not None:
+        columns[np.asarray(closing, dtype=bool)] = True
     return RuleConstraints(encounters=roles.astype(np.int8), released=np.asarray(released, bool),
                            row_complies=rows, column_assumed=columns, constrains=constrains,
                            held_row=int(held_row))
+
+
+def closing_manoeuvres(previous_course: np.ndarray, observed: np.ndarray,
+                       situation: TrackedSituation, safe_distance: float, safe_time: float,
+                       weights: RiskWeights, rules: RuleParameters) -> np.ndarray:
+    """(K,) the targets seen to alter *towards* the own ship since the last decision.
+
+    A closing manoeuvre: the target's course changed by at least ``closing_alteration`` since
+    the previous decision, and its new course raises the collision risk of eq. (6) (Lisowski
+    2023) against the own ship's present motion above that of its old course. A give-way
+    vessel's action (Rules 8, 16) and a stand-on vessel's last action (Rule 17(b)) lower the
+    risk; a vessel that raises it by its own manoeuvre is not taking appropriate action (Rule
+    17(a)(ii)) and may do it again. Only targets ``observed`` at two decisions before (their
+    course estimate has settled) count; ``previous_course`` is NaN for the others.
+    ``closing_alteration = 0`` turns the test off.
+    """
+    s = situation
+    flags = np.zeros(s.target_count, dtype=bool)
+    if rules.closing_alteration <= 0.0 or s.target_count == 0:
+        return flags
+    previous = np.asarray(previous_course, float)
+    settled = np.asarray(observed, bool) & np.isfinite(previous)
+    previous = np.where(settled, previous, s.target_course)
+    change = np.abs((s.target_course - previous + math.pi) % (2.0 * math.pi) - math.pi)
+    candidates = settled & (change >= rules.closing_alteration - 1e-9)
+    if not candidates.any():
+        return flags
+    risks = []
+    for course in (s.target_course, previous):
+        dcpa, tcpa = cpa(s.own_north, s.own_east, s.own_speed, s.own_course, s.target_north,
+                         s.target_east, s.target_speed, course)
+        risks.append(collision_risk(dcpa, tcpa, s.ranges, safe_distance, safe_time, weights))
+    return candidates & (risks[0] > risks[1])
 
 
 def own_encounters(own_north: float, own_east: float, own_course: float, own_speed: float,

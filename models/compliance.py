@@ -25,6 +25,11 @@ from .units import nm_to_m
 BEAM = math.radians(90.0)
 #: Default ``assessment_range`` of :func:`assess_colregs`: 8 nm (the ARPA's long-range scale).
 DEFAULT_ASSESSMENT_RANGE = nm_to_m(8.0)
+#: A speed reduction within this fraction of the planned speed of an ordered one counts as
+#: reached: the surge response (navgame.models.ship) approaches its order exponentially, so a
+#: 12 -> 6 kn order read 6.004 kn at the closest approach of crossing_give_way_x315_k15_t20 and
+#: a 50 % reduction, readily apparent by Rule 8(b), was never "reached" to 1e-9.
+SPEED_REACHED = 0.01
 #: Default ``stand_on_release_range`` of :func:`assess_colregs`: 2 nm.
 DEFAULT_STAND_ON_RELEASE_RANGE = nm_to_m(2.0)
 
@@ -138,7 +143,8 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
        ``None`` for the other encounters (Rule 13 leaves the overtaking side free).
        ``give_way_apparent`` (Rule 8(b)) for the give-way encounters and overtaking when the own
        ship acted: the largest alteration in the window at least ``apparent_alteration`` or the
-       largest speed reduction at least ``apparent_speed_reduction``.
+       largest speed reduction at least ``apparent_speed_reduction`` (less :data:`SPEED_REACHED`,
+       1 % of the speed: a speed order is approached exponentially).
     4. ``no_port_for_starboard_bow`` (Rule 17(c), Rule 19(d)(i)), when the target is on the
        starboard bow at ``first_time`` (relative bearing in [0, 90 deg]: forward of the
        starboard beam, Rule 19(d)(i)) and the own ship is
@@ -261,7 +267,7 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
     if encounter in (Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKING) \
             and acted_at.size:
         give_way_apparent = bool(np.abs(alteration).max() >= apparent_alteration - 1e-9
-                                 or reduction.max() >= apparent_speed_reduction - 1e-9)
+                                 or reduction.max() >= apparent_speed_reduction - SPEED_REACHED)
 
     no_port_for_starboard_bow = None
     beta, _ = relative_bearings(ref_north[first], ref_east[first], ref_course[first],

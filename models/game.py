@@ -90,9 +90,12 @@ import highspy
 import numpy as np
 
 from .colregs import Encounter
-from .colregs_rules import (RULES, RuleConstraints, RuleParameters, not_to_port_of, own_encounters,
-                            rule_constraints)
-from .risk import RiskMatrix, RiskWeights, TrackedSituation, risk_matrix
+from .colregs_rules import (RULES, RuleConstraints, RuleParameters, closing_manoeuvres,
+                            not_to_port_of, own_encounters, rule_constraints)
+from .kinematics import velocity
+from .pursuit import PURSUIT_HORIZON, pursuit_approach
+from .risk import (RiskMatrix, RiskWeights, TrackedSituation, collision_risk, own_speed_lag,
+                   risk_matrix)
 from .hull import IMO_STOPPING_DECELERATION
 from .strategies import StrategySet, strategy_set
 from .units import minutes_to_s, nm_to_m, wrap_to_2pi
@@ -634,7 +637,8 @@ class ControllerParameters:
             colregs=RuleParameters(real["head_on_sector"], real["overtaking_sector"],
                                    real["apparent_alteration"], real["apparent_speed_reduction"],
                                    real["stand_on_release_range"], real["hold_cost"],
-                                   real["release_lookahead"]),
+                                   real["release_lookahead"], real["closing_alteration"],
+                                   real["closing_hysteresis"]),
             safe_distance=real["safe_distance"], safe_distance_margin=real["safe_distance_margin"],
             safe_time=real["safe_time"],
             weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
@@ -655,7 +659,8 @@ FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max
                         "own_speed_step", "target_min_speed", "target_speed_step", "speed_cost",
                         "reference_speed", "speed_change_rate", "head_on_sector",
                         "overtaking_sector", "apparent_alteration", "apparent_speed_reduction",
-                        "stand_on_release_range", "hold_cost", "release_lookahead")
+                        "stand_on_release_range", "hold_cost", "release_lookahead",
+                        "closing_alteration", "closing_hysteresis")
 
 
 def flat_code(name: str, choice: str) -> int:
@@ -714,6 +719,11 @@ class Decision:
     rules_set_aside
         Whether no strategy complying with every rule kept D_s, so that the chosen one breaks
         some (the ``set_aside`` targets').
+    closing
+        With ``rules = "colregs"``, per target (K,): whether it has been seen to alter towards
+        the own ship (:func:`navgame.models.colregs_rules.closing_manoeuvres`); such a target
+        releases a stand-on own ship, and G assumes it replies at every period
+        (:mod:`navgame.models.pursuit`). Empty with ``rules = "article"``.
     """
 
     course_alteration: float
@@ -738,6 +748,7 @@ class Decision:
     released: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     set_aside: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     rules_set_aside: bool = False
+    closing: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
 
 # -- one decision ------------------------------------------------------------------------------
@@ -939,15 +950,18 @@ def _subset(situation: TrackedSituation, targets: np.ndarray) -> TrackedSituatio
 
 
 def colregs_constraints(situation: TrackedSituation, params: ControllerParameters,
-                        matrix: RiskMatrix, held_row: int) -> RuleConstraints:
+                        matrix: RiskMatrix, held_row: int,
+                        closing: np.ndarray | None = None) -> RuleConstraints:
     """What the Rules allow at this decision (:mod:`navgame.models.colregs_rules`).
 
     Risk of collision with target k (Rule 7): DCPA < D_s (+ margin) and 0 < TCPA <= horizon with
     the target keeping course, on the order in force or on the route (so that a give-way action
     is kept until the route is clear, Rule 8(d)). The encounter is classified with the own ship
     on its route, and a target slower than :data:`NOT_UNDER_WAY` has no role. A stand-on own ship is released from target k
-    inside ``stand_on_release_range``, or when, after holding its order for ``release_lookahead``
-    more, no own strategy would keep D_s from k keeping course (Rule 17(a)(ii), (b)).
+    inside ``stand_on_release_range``, when it has seen k alter towards it (``closing``, (K,):
+    the give-way vessel is evidently not taking appropriate action), or when, after holding its
+    order for ``release_lookahead`` more, no own strategy would keep D_s from k keeping course
+    (Rule 17(a)(ii), (b)).
     """
     rules = params.colregs
     j0 = matrix.course_keeping_index
@@ -967,6 +981,8 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
     encounters = np.where(situation.target_speed < NOT_UNDER_WAY, int(Encounter.NONE), encounters)
     stand_on = at_risk & np.isin(encounters, (int(Encounter.CROSSING_STAND_ON), int(Encounter.OVERTAKEN)))
     released = stand_on & (situation.ranges <= rules.stand_on_release_range)
+    if closing is not None:
+        released |= stand_on & closing
     waiting = np.flatnonzero(stand_on & ~released)
     if waiting.size:
         later = _risk_matrix(_subset(situation, waiting), params, rules.release_lookahead)
@@ -978,7 +994,7 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         released[waiting] = ~acceptable_per_target(later, params, allowed)
     return rule_constraints(encounters, at_risk, released, matrix.own_alterations,
                             matrix.own_speed_factors, held_row, matrix.target_alterations,
-                            matrix.target_speed_factors, j0, rules)
+                            matrix.target_speed_factors, j0, rules, closing)
 
 
 def acceptable_per_target(matrix: RiskMatrix, params: ControllerParameters,
@@ -996,15 +1012,59 @@ def acceptable_per_target(matrix: RiskMatrix, params: ControllerParameters,
     return keeps.any(axis=0)
 
 
+def pursued(matrix: RiskMatrix, situation: TrackedSituation, params: ControllerParameters,
+            targets: np.ndarray, route_courses: np.ndarray) -> RiskMatrix:
+    """The risk matrix with each of ``targets`` (indices) replying at every period.
+
+    For target k every target strategy but course keeping (which stays, so that NG's question
+    "safe if it holds its course?" keeps its answer) becomes the smallest distance, and its time
+    (at most the decision horizon), that k can force within :data:`PURSUIT_HORIZON` against own
+    strategy i held from now on when it takes its eq. (6) best reply every decision period
+    about its route ``route_courses[k]`` (:func:`navgame.models.pursuit.pursuit_approach`), and
+    its risk eq. (6) of those. The own ship's lag (advance time and speed change) is that of
+    the risk matrix.
+    """
+    if targets.size == 0:
+        return matrix
+    own_speed = (params.reference_speed or situation.own_speed) * matrix.own_speed_factors
+    own_course = params.reference_course + matrix.own_alterations
+    lag = params.advance_time + own_speed_lag(own_speed, situation.own_speed, params.speed_change_rate)
+    v_now = velocity(situation.own_speed, situation.own_course)
+    v_new = velocity(own_speed, own_course)
+    dcpa, tcpa, risk = matrix.dcpa.copy(), matrix.tcpa.copy(), matrix.risk.copy()
+    for k in targets:
+        distance, time = pursuit_approach(
+            situation.target_north[k] - situation.own_north, situation.target_east[k] - situation.own_east,
+            v_now, v_new, lag, float(situation.target_speed[k]), float(route_courses[k]),
+            matrix.target_alterations, PURSUIT_HORIZON, params.decision_period,
+            params.safe_distance, params.safe_time, params.weights)
+        # a ship that keeps re-aiming is a threat now, whenever its closest approach falls:
+        # its time is capped at the decision horizon, so that it constrains acceptability
+        time = np.minimum(time, params.decision_horizon)
+        # it may also simply hold its new course: the worse of the two
+        j0 = matrix.course_keeping_index
+        keeps = matrix.dcpa[:, k, j0] <= distance
+        distance = np.where(keeps, matrix.dcpa[:, k, j0], distance)
+        time = np.where(keeps, matrix.tcpa[:, k, j0], time)
+        dcpa[:, k, :], tcpa[:, k, :] = distance[:, None], time[:, None]
+        risk[:, k, :] = collision_risk(distance, time, matrix.ranges[k], params.safe_distance,
+                                       params.safe_time, params.weights)[:, None]
+    return replace(matrix, dcpa=dcpa, tcpa=tcpa, risk=risk)
+
+
 def decide(situation: TrackedSituation, params: ControllerParameters,
-           previous: int | None = None, held_row: int | None = None) -> Decision:
+           previous: int | None = None, held_row: int | None = None,
+           closing: np.ndarray | None = None, route_courses: np.ndarray | None = None) -> Decision:
     """One decision of game (G) or non-game (NG) control from the tracked situation.
 
     Builds the risk matrix (eq. 6), the acceptable set, solves the game (eq. 7; eq. 8 for NG)
     and applies the selection rule; see the module docstring. ``previous``: the strategy row of
     the order in force, for the hysteresis of the fallback levels (None: no hysteresis);
     ``held_row``: the row of the order in force for the Rules ("keep course and speed"; None:
-    ``previous``, else the route).
+    ``previous``, else the route). With ``rules = "colregs"``, ``closing`` (K,) marks the
+    targets seen to alter towards the own ship and ``route_courses`` (K,) the courses they were
+    first tracked on: they release a stand-on own ship, and G plays against their reply at
+    every period (:func:`pursued`).
     """
     if situation.target_count == 0:
         return _no_threat_decision(params)
@@ -1013,13 +1073,43 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
         decision = choose(matrix, params, previous)
     else:
         held = held_row if held_row is not None else (previous if previous is not None else 0)
-        decision = choose(matrix, params, previous, colregs_constraints(situation, params, matrix, held))
+        closing = (np.zeros(situation.target_count, dtype=bool) if closing is None
+                   else np.asarray(closing, dtype=bool))
+        if params.algorithm == "G" and closing.any():
+            routes = situation.target_course if route_courses is None else np.asarray(route_courses, float)
+            matrix = pursued(matrix, situation, params, np.flatnonzero(closing), routes)
+            # against a ship that re-aims, a new best reply every period is a zig-zag it
+            # exploits: hold the order in force within closing_hysteresis of the best
+            params = replace(params, hysteresis=max(params.hysteresis, params.colregs.closing_hysteresis))
+        decision = choose(matrix, params, previous,
+                          colregs_constraints(situation, params, matrix, held, closing))
+        decision = replace(decision, closing=closing.copy())
     if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
         decision = replace(decision, speed_order=decision.speed_factor * situation.own_speed)
     return decision
 
 
 # -- multi-stage controller ----------------------------------------------------------------------
+@dataclass
+class TargetMemory:
+    """What the controller remembers of one tracked target between decisions (``rules =
+    "colregs"``): the sum of the unit vectors of the courses it was tracked on at each decision
+    (their circular mean estimates its route), its course at the last decision, at how many
+    decisions it was seen, and whether it was seen to alter towards the own ship (kept while it
+    is tracked)."""
+
+    course_north: float
+    course_east: float
+    course: float
+    observed: int = 1
+    closing: bool = False
+
+    @property
+    def route_course(self) -> float:
+        """Circular mean (rad) of the tracked courses."""
+        return math.atan2(self.course_east, self.course_north)
+
+
 class GameController:
     """Multi-stage game / non-game controller: decides every ``decision_period``, holds between.
 
@@ -1041,6 +1131,7 @@ class GameController:
         self.anchor_time: float | None = None
         self.next_decision_time = -math.inf
         self.last_decision: Decision | None = None
+        self.targets: dict[int, TargetMemory] = {}
 
     def is_due(self, time: float) -> bool:
         """Whether a decision falls at ``time`` (tolerant to floating-point step accumulation)."""
@@ -1070,9 +1161,34 @@ class GameController:
         held = self.last_decision is not None and self.last_decision.chosen_by != "no-threat"
         previous = self.last_decision.strategy_index if held else None
         in_force = 0 if self.last_decision is None else self.last_decision.strategy_index
-        self.last_decision = decide(situation, self.params, previous, in_force)
+        closing, routes = self._closing(situation)
+        self.last_decision = decide(situation, self.params, previous, in_force, closing, routes)
         self.decision_count += 1
         period = self.params.decision_period
         periods_done = math.floor((time - self.anchor_time) / period + GRID_TOLERANCE)
         self.next_decision_time = self.anchor_time + (periods_done + 1) * period
         return self.last_decision
+
+    def _closing(self, situation: TrackedSituation) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Closing manoeuvres seen so far and route courses, per target of ``situation``; the
+        memory then holds this decision's courses (``rules = "colregs"`` only; a target no longer
+        tracked is forgotten)."""
+        if self.params.rules != "colregs":
+            return None, None
+        ids = [int(i) for i in situation.target_ids]
+        known = [self.targets.get(i) for i in ids]
+        previous = np.array([m.course if m else math.nan for m in known])
+        observed = np.array([m is not None and m.observed >= 2 for m in known])
+        params = self.params
+        seen = closing_manoeuvres(previous, observed, situation, params.safe_distance,
+                                  params.safe_time, params.weights, params.colregs)
+        closing = seen | np.array([bool(m and m.closing) for m in known], dtype=bool)
+        memory = {}
+        for i, m, c, f in zip(ids, known, situation.target_course, closing):
+            north, east = math.cos(c), math.sin(c)
+            if m is not None:
+                north, east = north + m.course_north, east + m.course_east
+            memory[i] = TargetMemory(north, east, float(c), (m.observed + 1) if m else 1, bool(f))
+        self.targets = memory
+        routes = np.array([memory[i].route_course for i in ids], dtype=float)
+        return closing, routes

@@ -97,7 +97,8 @@ class TrackedSituation:
     ``own_*`` are scalars; ``target_*`` are arrays of shape ``(K,)``, one entry per tracked
     target (north/east in the local frame, speed and true course over ground).
     ``own_course`` is the present course; it matters only with an advance time (see
-    :func:`risk_matrix`).
+    :func:`risk_matrix`). ``target_ids`` (K,) names each target from one decision to the next
+    (the tracker's slot; default ``0 … K−1``), for what the controller remembers of a target.
     """
 
     own_north: float
@@ -108,6 +109,7 @@ class TrackedSituation:
     target_east: np.ndarray
     target_speed: np.ndarray
     target_course: np.ndarray
+    target_ids: np.ndarray | None = None
 
     def __post_init__(self):
         names = ("target_north", "target_east", "target_speed", "target_course")
@@ -125,6 +127,12 @@ class TrackedSituation:
             raise ValueError("target state contains non-finite values")
         if self.own_speed < 0.0 or (self.target_speed < 0.0).any():
             raise ValueError("own_speed and target_speed must be >= 0")
+        count = arrays[0].shape[0]
+        ids = np.arange(count) if self.target_ids is None else np.array(self.target_ids, dtype=int, ndmin=1)
+        if ids.shape != (count,) or np.unique(ids).size != count:
+            raise ValueError(f"target_ids must be {count} distinct integers, got {self.target_ids!r}")
+        ids.flags.writeable = False
+        object.__setattr__(self, "target_ids", ids)
 
     @property
     def target_count(self) -> int:

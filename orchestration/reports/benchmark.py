@@ -23,7 +23,8 @@ __all__ = ["CHECKS", "FIGURES", "aggregate", "aggregate_table", "findings", "ora
 CHECKS = (("starboard_when_give_way", "give-way: starboard"),
           ("give_way_apparent", "give-way: readily apparent (Rule 8(b))"),
           ("no_port_for_starboard_bow", "no port for a ship on the starboard bow"),
-          ("stood_on", "stand-on: kept course and speed until released"))
+          ("stood_on", "stand-on: kept course and speed until released"),
+          ("stood_on_sole_duty", "stand-on, in runs with no give-way duty"))
 
 
 def _label_pairs(algorithms) -> list[tuple[str, str]]:

@@ -17,7 +17,8 @@ With speed levels the log adds ``speed_order_kn`` (empty: no order, the speed ke
 and ``set_aside_for`` (the numbers of the targets whose rule the order breaks, ``;``-separated),
 and per target ``<name>.encounter`` (the own ship's encounter where there is risk of collision,
 :class:`navgame.models.colregs.Encounter` names in lower case, ``stand-on released`` once Rule
-17(a)(ii) releases it; empty: none).
+17(a)(ii) releases it; empty: none) and ``<name>.closing`` (1 once the target has been seen to
+alter towards the own ship, :func:`navgame.models.colregs_rules.closing_manoeuvres`).
 """
 from __future__ import annotations
 
@@ -43,7 +44,7 @@ DECISION_COLUMNS = ("time_s", "decision", "fallback_level", "acceptable_all", "a
 
 
 def _target_columns(names: list[str], rules: bool = False) -> list[str]:
-    quantities = ("dcpa_nm", "tcpa_min", "encounter") if rules else ("dcpa_nm", "tcpa_min")
+    quantities = ("dcpa_nm", "tcpa_min", "encounter", "closing") if rules else ("dcpa_nm", "tcpa_min")
     return [f"{name}.{quantity}" for name in names for quantity in quantities]
 
 
@@ -96,6 +97,7 @@ def decision_rows(scenario: Scenario, recording: Recording) -> list[dict]:
             if rules:
                 entry[f"{name}.encounter"] = _encounter_name(int(at(f"track[{k}].encounter", row)),
                                                              bool(at(f"track[{k}].released", row)))
+                entry[f"{name}.closing"] = int(at(f"track[{k}].closing", row))
         rows.append(entry)
     return rows
 

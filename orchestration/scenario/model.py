@@ -182,6 +182,11 @@ class Control(_Strict):
     hold_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
     #: a stand-on own ship is released when, holding this much longer, nothing would keep D_s
     release_lookahead_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 120.0
+    #: a target whose course changes this much between decisions towards the own ship is
+    #: "closing" (Rule 17(a)(ii)); 0 turns the test off
+    closing_alteration_deg: Annotated[float, Field(ge=0.0, le=180.0)] = 10.0
+    #: G, with a closing target: keep the order in force within this of the best (nm)
+    closing_hysteresis_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
     selection: Literal[SELECTIONS] = "min-deviation"
     #: fallback (b), nothing safe against course keeping: "latest-conflict" (default), "max-dcpa"
     #: or "game" (the article read literally); docs/architecture.md §4, navgame.models.game

@@ -40,7 +40,7 @@ CONTROLLER_OUTPUTS = ("course_order", "game_value", "max_risk", "most_dangerous_
 PREDICTION_OUTPUTS = ("predicted_dcpa", "predicted_tcpa")
 #: recorded as well with speed levels, and with rules = "colregs" (per slot: RULE_OUTPUTS)
 SPEED_OUTPUTS = ("speed_order",)
-RULE_OUTPUTS = ("encounter", "released", "rule_set_aside")
+RULE_OUTPUTS = ("encounter", "released", "rule_set_aside", "closing")
 
 
 def _ship_start_values(options: ShipOptions, speed_kn: float, north: float, east: float,
@@ -148,6 +148,8 @@ def controller_parameters(scenario: Scenario) -> dict:
         "stand_on_release_range": nm_to_m(c.stand_on_release_range_nm),
         "hold_cost": deg_to_rad(c.hold_cost_deg),
         "release_lookahead": c.release_lookahead_s,
+        "closing_alteration": deg_to_rad(c.closing_alteration_deg),
+        "closing_hysteresis": nm_to_m(c.closing_hysteresis_nm),
         "safe_distance": nm_to_m(c.safe_distance_nm),
         "safe_distance_margin": nm_to_m(c.safe_distance_margin_nm),
         "safe_time": minutes_to_s(c.safe_time_min),

@@ -41,3 +41,20 @@ def test_the_readily_apparent_check_is_aggregated_where_it_applies():
     assert (cell["give_way_apparent_applicable"], cell["give_way_apparent_rate"]) == (2, 0.5)
     legacy = dict(RECORDS[0], colregs={k: v for k, v in RECORDS[0]["colregs"].items() if k != "give_way_apparent"})
     assert aggregate([legacy], "keep-course", "G")["give_way_apparent_applicable"] == 0   # older run files
+
+
+def _assessment(encounter, stood_on=None):
+    from navgame.models.colregs import Encounter
+    from navgame.models.compliance import ColregAssessment
+    return ColregAssessment(Encounter(encounter), 0.0, 0.0, None, None, stood_on, stood_on is not False)
+
+
+def test_stand_on_as_the_sole_duty_is_counted_apart_from_runs_with_a_give_way_duty():
+    """A stand-on failure in a run where the own ship also gives way to another ship counts in
+    stood_on, not in stood_on_sole_duty; in a run without one it counts in both."""
+    from navgame.orchestration.studies.benchmark import colregs_counts
+    conflicted = colregs_counts([_assessment(3, False), _assessment(2)])      # stand on + give way
+    assert conflicted["stood_on"] == {"applicable": 1, "passed": 0}
+    assert conflicted["stood_on_sole_duty"] == {"applicable": 0, "passed": 0}
+    alone = colregs_counts([_assessment(3, False), _assessment(5, True)])     # two stand-on duties
+    assert alone["stood_on"] == alone["stood_on_sole_duty"] == {"applicable": 2, "passed": 1}

@@ -519,6 +519,15 @@ def test_a_speed_reduction_is_a_give_way_action_and_apparent_only_when_large_eno
     assert big_turn.give_way_apparent is True
 
 
+def test_a_halved_speed_order_approached_exponentially_counts_as_apparent():
+    """The surge response approaches its order exponentially: within 1 % of the speed of the
+    ordered half it counts as reached (SPEED_REACHED); 2 % short of it does not."""
+    nearly = assess(sail((0, 0), 0, turn(120, 10, 5.04)), CROSSER)      # 49.6 % reduction
+    assert nearly.give_way_apparent is True
+    short = assess(sail((0, 0), 0, turn(120, 10, 5.2)), CROSSER)        # 48 %
+    assert short.give_way_apparent is False
+
+
 def test_a_stand_on_ship_that_slows_early_did_not_stand_on_unless_released():
     slowed = sail((0, 0), 0, turn(120, 10, 5))
     early = assess(slowed, PORT_CROSSER)

@@ -613,9 +613,9 @@ def test_the_controller_holds_from_its_own_previous_decision_only_after_a_threat
     import navgame.models.game as game
     seen, real = [], game.decide
 
-    def spy(situation, params, previous=None, held_row=None):
+    def spy(situation, params, previous=None, held_row=None, *args):
         seen.append(previous)
-        return real(situation, params, previous, held_row)
+        return real(situation, params, previous, held_row, *args)
 
     monkeypatch.setattr(game, "decide", spy)
     ctrl = GameController(_params(algorithm="G"))

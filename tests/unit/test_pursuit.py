@@ -1,0 +1,179 @@
+"""A target that replies at every period (navgame.models.pursuit) and the closing manoeuvres
+that make the controller assume one (navgame.models.colregs_rules.closing_manoeuvres,
+GameController's memory): each check is made to come out both ways."""
+import math
+
+import numpy as np
+import pytest
+
+from navgame.models.behaviour import BehaviourParameters, ShipKinematics, risk_maximising_alteration
+from navgame.models.colregs_rules import RuleParameters, closing_manoeuvres
+from navgame.models.game import ControllerParameters, GameController, decide, pursued
+from navgame.models.kinematics import cpa, velocity
+from navgame.models.pursuit import pursuit_approach
+from navgame.models.risk import RiskWeights, TrackedSituation, risk_matrix
+from navgame.models.strategies import strategy_set
+from navgame.models.units import knots_to_mps, nm_to_m
+
+V = knots_to_mps(12.0)
+DS, TS = nm_to_m(1.0), 360.0
+ALTERATIONS = np.radians(np.arange(-60.0, 61.0, 5.0))
+
+
+def _adversary_distance(rel_north, rel_east, own_course, target_speed, route, horizon, dt=10.0):
+    """The benchmark's adversarial TargetBehaviour, stepped by hand against an own ship holding
+    ``own_course`` (straight lines, no ship dynamics): the smallest distance sampled every dt."""
+    params = BehaviourParameters(behaviour="adversarial", reference_course=route,
+                                 safe_distance=DS, safe_time=TS)
+    on = oe = 0.0
+    tn, te = rel_north, rel_east
+    ovn, ove = velocity(V, own_course)
+    best, alteration = math.hypot(tn, te), 0.0
+    for step in range(int(round(horizon / dt))):
+        if step % int(round(60.0 / dt)) == 0:
+            alteration = risk_maximising_alteration(ShipKinematics(tn, te, 0.0, target_speed),
+                                                    ShipKinematics(on, oe, own_course, V), params)
+        tvn, tve = velocity(target_speed, route + alteration)
+        on, oe, tn, te = on + ovn * dt, oe + ove * dt, tn + tvn * dt, te + tve * dt
+        best = min(best, math.hypot(tn - on, te - oe))
+    return best
+
+
+@pytest.mark.parametrize("geometry", [(2000.0, 5000.0, 270.0, 12.0), (-3704.0, 300.0, 0.0, 18.0),
+                                      (9000.0, -1500.0, 160.0, 15.0)])
+def test_the_prediction_is_what_the_benchmark_adversary_does(geometry):
+    """Against an own ship that holds each strategy, pursuit_approach predicts the distance the
+    benchmark's adversarial target reaches (same objective, eq. 6, every 60 s about its route)."""
+    north, east, route_deg, speed_kn = geometry
+    courses = np.radians([0.0, 30.0, -30.0, 60.0, -60.0])
+    predicted, _ = pursuit_approach(north, east, (V, 0.0), velocity(V, courses), np.zeros(courses.size),
+                                    knots_to_mps(speed_kn), math.radians(route_deg), ALTERATIONS,
+                                    3600.0, 60.0, DS, TS)
+    simulated = [_adversary_distance(north, east, c, knots_to_mps(speed_kn), math.radians(route_deg), 3600.0)
+                 for c in courses]
+    np.testing.assert_allclose(predicted, simulated, rtol=0, atol=1e-6)
+
+
+def test_a_target_with_no_alternative_keeps_its_course():
+    """With the course-keeping strategy only, the forced distance is the CPA of course keeping
+    (sampled every 10 s: at most a few metres above it), and it can be far from what a pursuer
+    with the whole set forces."""
+    courses = np.radians([0.0, 60.0, -60.0])
+    args = (2000.0, 5000.0, (V, 0.0), velocity(V, courses), np.zeros(3), V, math.radians(270.0))
+    kept, _ = pursuit_approach(*args, np.zeros(1), 3600.0, 60.0, DS, TS)
+    dcpa, _ = cpa(0.0, 0.0, V, courses, 2000.0, 5000.0, V, math.radians(270.0))
+    assert np.all(kept >= dcpa - 1e-6) and np.all(kept <= dcpa + 5.0)
+    pursued, _ = pursuit_approach(*args, ALTERATIONS, 3600.0, 60.0, DS, TS)
+    assert pursued[1] < 0.1 * dcpa[1]                    # 60 deg to starboard: run down
+
+
+def test_the_own_ships_lag_counts():
+    """The own ship sails its present velocity for its lag before the strategy: a late turn
+    towards the pursuer's side is predicted worse than an early one."""
+    courses = np.radians([60.0])
+    args = (2000.0, 5000.0, (V, 0.0), velocity(V, courses))
+    early, _ = pursuit_approach(*args, np.zeros(1), V, math.radians(270.0), ALTERATIONS, 3600.0, 60.0, DS, TS)
+    late, _ = pursuit_approach(*args, np.array([600.0]), V, math.radians(270.0), ALTERATIONS, 3600.0, 60.0,
+                               DS, TS)
+    assert early[0] != late[0]
+
+
+def _situation(course_deg, north=nm_to_m(3.0), east=nm_to_m(3.0), speed_kn=12.0):
+    return TrackedSituation(0.0, 0.0, V, 0.0, [north], [east], [knots_to_mps(speed_kn)],
+                            [math.radians(course_deg)])
+
+
+def _closing(previous_deg, now_deg, observed=True, threshold_deg=10.0):
+    rules = RuleParameters(closing_alteration=math.radians(threshold_deg))
+    return bool(closing_manoeuvres(np.radians([previous_deg]), np.array([observed]), _situation(now_deg),
+                                   DS, TS, RiskWeights(), rules)[0])
+
+
+def test_a_turn_towards_the_own_ship_is_closing_and_a_turn_away_is_not():
+    """A ship 3 nm on the starboard bow heading 300 deg (passing ahead) turns to 225 deg, onto
+    the own ship: closing. The reverse turn, away: not."""
+    assert _closing(300.0, 225.0)
+    assert not _closing(225.0, 300.0)
+
+
+def test_closing_needs_a_large_settled_change_and_can_be_turned_off():
+    assert not _closing(230.0, 225.0)                    # 5 deg: within the tracker's noise
+    assert not _closing(300.0, 225.0, observed=False)    # course estimate not settled yet
+    assert not _closing(300.0, 225.0, threshold_deg=0.0)  # off
+    assert _closing(300.0, 225.0, threshold_deg=60.0)
+    assert not _closing(300.0, 225.0, threshold_deg=80.0)
+
+
+def test_the_controller_remembers_a_closing_target():
+    """A ship that keeps course is never flagged; one that turns onto the own ship is flagged
+    at the first decision that sees the turn (its course seen at two decisions before), and
+    stays flagged while it is tracked; a target no longer tracked is forgotten. The article's
+    reading keeps no such memory."""
+    def run(courses, ids=None):
+        controller = GameController(ControllerParameters(algorithm="G", rules="colregs",
+                                                         strategies=strategy_set("colregs"),
+                                                         reference_speed=V))
+        flags = []
+        for n, course in enumerate(courses):
+            situation = _situation(course)
+            if ids is not None:
+                situation = TrackedSituation(0.0, 0.0, V, 0.0, situation.target_north, situation.target_east,
+                                             situation.target_speed, situation.target_course, [ids[n]])
+            flags.append(bool(controller.update(60.0 * n, situation).closing[0]))
+        return flags
+
+    assert run([300.0] * 6) == [False] * 6
+    assert run([300.0, 300.0, 300.0, 225.0, 225.0, 300.0]) == [False, False, False, True, True, True]
+    assert run([300.0, 300.0, 225.0]) == [False, False, True]
+    assert run([300.0, 225.0]) == [False, False]                # course not settled at the turn
+    # slot 2 is a new target: its first course is not a turn of slot 1's
+    assert run([300.0, 300.0, 300.0, 225.0], ids=[1, 1, 1, 2]) == [False] * 4
+    article = GameController(ControllerParameters(algorithm="G"))
+    assert article.update(0.0, _situation(225.0)).closing.size == 0
+
+
+def _crossing_stand_on(algorithm, closing):
+    """A 12 kn ship 4 nm on the port bow on a collision course (crossing, own ship stands on)."""
+    params = ControllerParameters(algorithm=algorithm, rules="colregs", strategies=strategy_set("colregs"),
+                                  reference_speed=V)
+    bearing = math.radians(-45.0)
+    situation = TrackedSituation(0.0, 0.0, V, 0.0, [nm_to_m(4.0) * math.cos(bearing)],
+                                 [nm_to_m(4.0) * math.sin(bearing)], [V], [math.radians(90.0)])
+    return decide(situation, params, closing=np.array([closing]), route_courses=np.array([math.radians(90.0)]))
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_a_closing_give_way_ship_releases_the_stand_on_own_ship(algorithm):
+    """Rule 17(a)(ii): held to its course and speed while the give-way ship may still act,
+    released as soon as that ship is seen to close instead."""
+    waiting, closing = _crossing_stand_on(algorithm, False), _crossing_stand_on(algorithm, True)
+    assert waiting.encounters[0] == 3 and not waiting.released[0]
+    assert closing.released[0]
+
+
+def test_a_closing_ships_strategies_become_the_worse_of_holding_and_replying():
+    """pursued(): for the closing target every column holds the smaller of its course-keeping
+    CPA and the distance it can force by replying every period; the other target is untouched."""
+    strategies = strategy_set("colregs")
+    params = ControllerParameters(rules="colregs", strategies=strategies, reference_speed=V)
+    situation = TrackedSituation(0.0, 0.0, V, 0.0, [nm_to_m(4.0) * math.cos(math.radians(-45.0)), nm_to_m(6.0)],
+                                 [nm_to_m(4.0) * math.sin(math.radians(-45.0)), 0.0], [V, V],
+                                 [math.radians(90.0), math.pi])
+    plain = risk_matrix(situation, strategies, 0.0, DS, TS, reference_speed=V)
+    chased = pursued(plain, situation, params, np.array([0]), np.array([math.radians(90.0)]))
+    keeping = plain.dcpa[:, 0, strategies.course_keeping_index]
+    np.testing.assert_array_equal(chased.dcpa[:, 1, :], plain.dcpa[:, 1, :])
+    column = chased.dcpa[:, 0, :]
+    assert np.all(column == column[:, :1]) and np.all(column[:, 0] <= keeping)
+    assert np.any(column[:, 0] < keeping - 100.0)          # the replies close some strategies in
+    assert np.any(column[:, 0] == keeping)                 # and holding is worse for others
+
+
+@pytest.mark.parametrize("algorithm, changed", [("G", True), ("NG", False)])
+def test_only_g_plays_against_a_closing_ships_replies(algorithm, changed, monkeypatch):
+    import navgame.models.game as game
+    calls = []
+    real = game.pursued
+    monkeypatch.setattr(game, "pursued", lambda *a: calls.append(a) or real(*a))
+    _crossing_stand_on(algorithm, True)
+    assert bool(calls) == changed
