@@ -79,6 +79,9 @@ from .units import nm_to_m
 
 #: How the decision reads the Rules: "article" (none: the article's game) or "colregs".
 RULES = ("article", "colregs")
+#: A target slower than this (m/s, 0.5 kn) is not under way: no COLREG role, and no course whose
+#: change could mean anything (a stationary object's course estimate is noise).
+NOT_UNDER_WAY = 0.5 * 1852.0 / 3600.0
 
 
 @dataclass(frozen=True)
@@ -231,16 +234,18 @@ def closing_manoeuvres(previous_course: np.ndarray, observed: np.ndarray,
     2023) against the own ship's present motion above that of its old course. A give-way
     vessel's action (Rules 8, 16) and a stand-on vessel's last action (Rule 17(b)) lower the
     risk; a vessel that raises it by its own manoeuvre is not taking appropriate action (Rule
-    17(a)(ii)) and may do it again. Only targets ``observed`` at two decisions before (their
-    course estimate has settled) count; ``previous_course`` is NaN for the others.
-    ``closing_alteration = 0`` turns the test off.
+    17(a)(ii)) and may do it again. Only targets under way (:data:`NOT_UNDER_WAY`) and
+    ``observed`` at two decisions before (their course estimate has settled) count;
+    ``previous_course`` is NaN for the others. ``closing_alteration = 0`` turns the test off.
+    Measured: without the under-way condition the course estimates of Table 1's three
+    stationary objects flagged them, and G on seed 10 passed one at 0.559 nm (0.695 before).
     """
     s = situation
     flags = np.zeros(s.target_count, dtype=bool)
     if rules.closing_alteration <= 0.0 or s.target_count == 0:
         return flags
     previous = np.asarray(previous_course, float)
-    settled = np.asarray(observed, bool) & np.isfinite(previous)
+    settled = np.asarray(observed, bool) & np.isfinite(previous) & (s.target_speed >= NOT_UNDER_WAY)
     previous = np.where(settled, previous, s.target_course)
     change = np.abs((s.target_course - previous + math.pi) % (2.0 * math.pi) - math.pi)
     candidates = settled & (change >= rules.closing_alteration - 1e-9)

@@ -90,8 +90,8 @@ import highspy
 import numpy as np
 
 from .colregs import Encounter
-from .colregs_rules import (RULES, RuleConstraints, RuleParameters, closing_manoeuvres,
-                            not_to_port_of, own_encounters, rule_constraints)
+from .colregs_rules import (NOT_UNDER_WAY, RULES, RuleConstraints, RuleParameters,
+                            closing_manoeuvres, not_to_port_of, own_encounters, rule_constraints)
 from .kinematics import velocity
 from .pursuit import PURSUIT_HORIZON, pursuit_approach
 from .risk import (RiskMatrix, RiskWeights, TrackedSituation, collision_risk, own_speed_lag,
@@ -125,8 +125,6 @@ CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "ma
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
 GRID_TOLERANCE = 1e-6
-#: rules = "colregs": a target slower than this (m/s, 0.5 kn) is not under way: no COLREG role.
-NOT_UNDER_WAY = 0.5 * 1852.0 / 3600.0
 #: HiGHS options. Presolve only costs time on these small dense LPs (docs/measurements.md); the
 #: values agree with nashpy's support enumeration to ~1e-15 with the default feasibility
 #: tolerances either way. No console output: a solver in an FMU must not write to stdout.
@@ -1016,13 +1014,16 @@ def pursued(matrix: RiskMatrix, situation: TrackedSituation, params: ControllerP
             targets: np.ndarray, route_courses: np.ndarray) -> RiskMatrix:
     """The risk matrix with each of ``targets`` (indices) replying at every period.
 
-    For target k every target strategy but course keeping (which stays, so that NG's question
-    "safe if it holds its course?" keeps its answer) becomes the smallest distance, and its time
-    (at most the decision horizon), that k can force within :data:`PURSUIT_HORIZON` against own
-    strategy i held from now on when it takes its eq. (6) best reply every decision period
-    about its route ``route_courses[k]`` (:func:`navgame.models.pursuit.pursuit_approach`), and
-    its risk eq. (6) of those. The own ship's lag (advance time and speed change) is that of
-    the risk matrix.
+    For target k and own strategy i, every target strategy's DCPA/TCPA becomes the worse of
+    its course-keeping CPA (it may simply hold its new course) and the smallest distance, and
+    its time (at most the decision horizon), that k can force within :data:`PURSUIT_HORIZON`
+    against strategy i held from now on when it takes its eq. (6) best reply every decision
+    period about its route ``route_courses[k]`` (:func:`navgame.models.pursuit.pursuit_approach`);
+    its risk is eq. (6) of those. The own ship's lag (advance time and speed change) is that of
+    the risk matrix. Measured (docs/colregs_control.md, *Adversarial targets*): with the
+    pursuit alone in every column G had 2 collisions under random targets where it now has 0;
+    with course keeping left as it was and the pursuit in the other columns, 16 adversarial
+    collisions of 92 where it now has 7.
     """
     if targets.size == 0:
         return matrix

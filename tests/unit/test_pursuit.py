@@ -96,6 +96,15 @@ def test_a_turn_towards_the_own_ship_is_closing_and_a_turn_away_is_not():
     assert not _closing(225.0, 300.0)
 
 
+def test_a_ship_not_under_way_has_no_course_to_change():
+    """A stationary object's course estimate is noise: a 75 deg jump of it is not closing."""
+    rules = RuleParameters()
+    for speed_kn, flagged in ((0.3, False), (12.0, True)):
+        situation = _situation(225.0, speed_kn=speed_kn)
+        assert bool(closing_manoeuvres(np.radians([300.0]), np.array([True]), situation, DS, TS,
+                                       RiskWeights(), rules)[0]) is flagged
+
+
 def test_closing_needs_a_large_settled_change_and_can_be_turned_off():
     assert not _closing(230.0, 225.0)                    # 5 deg: within the tracker's noise
     assert not _closing(300.0, 225.0, observed=False)    # course estimate not settled yet
