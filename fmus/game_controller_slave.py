@@ -114,8 +114,8 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
                    "hysteresis": "m", "own_port_max_alteration": "rad", "speed_cost": "rad",
                    "reference_speed": "m/s", "speed_change_rate": "m/s2", "head_on_sector": "rad",
                    "overtaking_sector": "rad", "apparent_alteration": "rad",
-                   "stand_on_release_range": "m", "hold_cost": "rad", "release_lookahead": "s", "closing_alteration": "rad",
-                   "closing_hysteresis": "m",
+                   "stand_on_release_range": "m", "hold_cost": "rad", "release_lookahead": "s",
+                   "closing_alteration": "rad", "closing_hysteresis": "m",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),

@@ -41,9 +41,10 @@ more (120 s, two decision periods), no own strategy would keep ``D_s`` from the 
 course; or, as a backstop, inside ``stand_on_release_range``. With one period the release came
 too late on the standard crossing stand-on situations the give-way ship never acts in (0.79 and
 0.38 nm in ``crossing_stand_on_x120_k12_t18`` and ``x150_k07_t12``; 1.08 and 1.22 nm with two,
-docs/colregs_control.md): the prediction turns the own ship at once, the ship does not. Before the release a stand-on target does not constrain the
-acceptability of own strategies (the give-way vessel is expected to act); after it, it
-constrains like any target, and G hedges against its not acting.
+docs/colregs_control.md): the prediction turns the own ship at once, the ship does not. Before
+the release a stand-on target does not constrain the acceptability of own strategies (the
+give-way vessel is expected to act); after it, it constrains like any target, and G hedges
+against its not acting.
 
 A target seen to *close* (:func:`closing_manoeuvres`: a course change of ``closing_alteration``
 or more between decisions that raises eq. (6)'s risk against the own ship) releases a stand-on
@@ -74,6 +75,7 @@ import numpy as np
 
 from .colregs import Encounter, classify_encounters
 from .kinematics import cpa
+from .metrics import angle_difference
 from .risk import RiskWeights, TrackedSituation, collision_risk
 from .units import nm_to_m
 
@@ -247,7 +249,7 @@ def closing_manoeuvres(previous_course: np.ndarray, observed: np.ndarray,
     previous = np.asarray(previous_course, float)
     settled = np.asarray(observed, bool) & np.isfinite(previous) & (s.target_speed >= NOT_UNDER_WAY)
     previous = np.where(settled, previous, s.target_course)
-    change = np.abs((s.target_course - previous + math.pi) % (2.0 * math.pi) - math.pi)
+    change = np.abs(angle_difference(s.target_course, previous))
     candidates = settled & (change >= rules.closing_alteration - 1e-9)
     if not candidates.any():
         return flags

@@ -1032,6 +1032,7 @@ def pursued(matrix: RiskMatrix, situation: TrackedSituation, params: ControllerP
     lag = params.advance_time + own_speed_lag(own_speed, situation.own_speed, params.speed_change_rate)
     v_now = velocity(situation.own_speed, situation.own_course)
     v_new = velocity(own_speed, own_course)
+    j0 = matrix.course_keeping_index
     dcpa, tcpa, risk = matrix.dcpa.copy(), matrix.tcpa.copy(), matrix.risk.copy()
     for k in targets:
         distance, time = pursuit_approach(
@@ -1043,7 +1044,6 @@ def pursued(matrix: RiskMatrix, situation: TrackedSituation, params: ControllerP
         # its time is capped at the decision horizon, so that it constrains acceptability
         time = np.minimum(time, params.decision_horizon)
         # it may also simply hold its new course: the worse of the two
-        j0 = matrix.course_keeping_index
         keeps = matrix.dcpa[:, k, j0] <= distance
         distance = np.where(keeps, matrix.dcpa[:, k, j0], distance)
         time = np.where(keeps, matrix.tcpa[:, k, j0], time)
@@ -1063,8 +1063,8 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
     the order in force, for the hysteresis of the fallback levels (None: no hysteresis);
     ``held_row``: the row of the order in force for the Rules ("keep course and speed"; None:
     ``previous``, else the route). With ``rules = "colregs"``, ``closing`` (K,) marks the
-    targets seen to alter towards the own ship and ``route_courses`` (K,) the courses they were
-    first tracked on: they release a stand-on own ship, and G plays against their reply at
+    targets seen to alter towards the own ship and ``route_courses`` (K,) their estimated routes
+    (:class:`TargetMemory`; None: their present courses): they release a stand-on own ship, and G plays against their reply at
     every period (:func:`pursued`).
     """
     if situation.target_count == 0:

@@ -28,10 +28,10 @@ the target re-centre its set on its present course at every reply instead (no ro
 tried and predicts a weaker pursuer: on the standard set's ``overtaken_x000_k15_t15`` it
 never closed below 0.9 nm where the benchmark's adversary, bounded by its route, closed to
 0.12 nm against the same own course. The horizon is :data:`PURSUIT_HORIZON`, longer than the
-decision horizon: a pursuer only a few knots faster needs most of an hour to close. The distance is sampled every ``sample_time`` (10 s: at 30 kn closing the
-sampled minimum is at most ~60 m above the true one, and it is the same for every strategy).
-Everything is one numpy computation over (own strategies × target strategies); there is no
-loop over strategies.
+decision horizon: a pursuer only a few knots faster needs most of an hour to close. The
+distance is sampled every ``sample_time`` (10 s: at 30 kn closing the sampled minimum is at
+most ~60 m above the true one, and it is the same for every strategy). The one Python loop is
+over the time samples; each step is numpy over (own strategies × target strategies).
 """
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 
-from .kinematics import cpa, velocity
+from .kinematics import dcpa_tcpa, velocity
 from .risk import RiskWeights, collision_risk
 
 #: Spacing (s) of the sampled distance of :func:`pursuit_approach`.
@@ -50,19 +50,17 @@ SAMPLE_TIME = 10.0
 PURSUIT_HORIZON = 3600.0
 
 
-def _best_reply(rel_north, rel_east, own_vn, own_ve, target_speed, courses, order,
+def _best_reply(rel_north, rel_east, own_vn, own_ve, target_speed, courses,
                 safe_distance, safe_time, weights):
-    """(I,) the target course (rad) that maximises eq. (6) against each own motion ``(I,)``;
-    ``courses`` (I, J) the target's candidate courses, ``order`` (J,) their tie-break order."""
-    own_speed = np.hypot(own_vn, own_ve)[:, None]
-    own_course = np.arctan2(own_ve, own_vn)[:, None]
-    courses = courses[:, order]
-    dcpa, tcpa = cpa(0.0, 0.0, own_speed, own_course, rel_north[:, None], rel_east[:, None],
-                     target_speed, courses)
+    """(I,) the target course (rad) that maximises eq. (6) against each own motion (I,);
+    ``courses`` (J,) the target's candidates in their tie-break order (the first best wins)."""
+    target_vn, target_ve = velocity(target_speed, courses)
+    dcpa, tcpa = dcpa_tcpa(rel_north[:, None], rel_east[:, None], target_vn[None, :] - own_vn[:, None],
+                           target_ve[None, :] - own_ve[:, None])
     range_ = np.hypot(rel_north, rel_east)[:, None]
     risk = collision_risk(dcpa, tcpa, range_, safe_distance, safe_time, weights)
     near_best = risk >= risk.max(axis=1, keepdims=True) * (1.0 - 1e-12)
-    return np.take_along_axis(courses, np.argmax(near_best, axis=1)[:, None], axis=1)[:, 0]
+    return courses[np.argmax(near_best, axis=1)]
 
 
 def pursuit_approach(rel_north: float, rel_east: float, own_v_now: tuple[float, float],
@@ -112,7 +110,8 @@ def pursuit_approach(rel_north: float, rel_east: float, own_v_now: tuple[float, 
     own_vn_new, own_ve_new = (np.asarray(a, float) for a in own_v_new)
     lag = np.asarray(own_lag, float)
     alterations = np.asarray(target_alterations, float)
-    order = np.argsort(np.abs(alterations), kind="stable")
+    # candidate courses in the tie-break order: the smallest |alteration| first
+    courses = float(route_course) + alterations[np.argsort(np.abs(alterations), kind="stable")]
     steps = max(int(math.ceil(horizon / sample_time - 1e-9)), 1)
     dt = horizon / steps
     per_period = max(int(round(period / dt)), 1)
@@ -121,7 +120,6 @@ def pursuit_approach(rel_north: float, rel_east: float, own_v_now: tuple[float, 
     tgt_n, tgt_e = np.full(count, float(rel_north)), np.full(count, float(rel_east))
     best = np.hypot(tgt_n - own_n, tgt_e - own_e)
     when = np.zeros(count)
-    courses = np.broadcast_to(float(route_course) + alterations, (count, alterations.size))
     tvn = tve = None
     for step in range(steps):
         t = step * dt
@@ -130,7 +128,7 @@ def pursuit_approach(rel_north: float, rel_east: float, own_v_now: tuple[float, 
         own_ve = np.where(turned, own_ve_new, own_v_now[1])
         if step % per_period == 0:                           # the target replies
             course = _best_reply(tgt_n - own_n, tgt_e - own_e, own_vn, own_ve, target_speed,
-                                 courses, order, safe_distance, safe_time, weights)
+                                 courses, safe_distance, safe_time, weights)
             tvn, tve = velocity(target_speed, course)
         own_n, own_e = own_n + own_vn * dt, own_e + own_ve * dt
         tgt_n, tgt_e = tgt_n + tvn * dt, tgt_e + tve * dt

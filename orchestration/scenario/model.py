@@ -102,10 +102,6 @@ class Behaviour(_Strict):
     alteration_step_deg: Optional[Annotated[float, Field(gt=0.0, le=180.0)]] = None
     assessment_range_nm: Annotated[float, Field(gt=0.0, le=100.0)] = 8.0
     stand_on_release_range_nm: Annotated[float, Field(ge=0.0, le=20.0)] = 2.0
-    #: keep the order in force while safe and within this cost of the cheapest (Rule 8(b))
-    hold_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
-    #: a stand-on own ship is released when, holding this much longer, nothing would keep D_s
-    release_lookahead_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 120.0
     random_mean_interval_s: Annotated[float, Field(gt=0.0, le=86400.0)] = 600.0
 
     @model_validator(mode="after")
