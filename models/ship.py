@@ -30,7 +30,8 @@ never overshoots the order. The yaw dynamics follow the actual speed: ``K(u) = K
 speed ``u₀``); below :data:`STEERAGE_SPEED` the rudder has no effect and the heading is kept.
 The autopilot is gain-scheduled on the speed (a speed-adaptive autopilot): it is redesigned
 for ``K(u), T(u)`` whenever the speed has moved more than :data:`AUTOPILOT_SCHEDULE_BAND` from the
-speed of the design in force; its states (integral term, filtered yaw rate) carry over. A fixed
+speed of the design in force; its memory carries over (the error integral, rescaled to the new
+integral gain, and the filtered yaw rate: ``_schedule_autopilot``). A fixed
 design at 15 kn overshoots a 30° course step by 7° at half speed and 14° at a quarter
 (``tests/unit/test_ship_speed.py``). Sources of the defaults:
 
@@ -243,12 +244,26 @@ class NomotoShip:
         self._dd = tuple(map(float, d.ravel()))
 
     def _schedule_autopilot(self) -> None:
-        """Redesign the autopilot for the present speed once it left the design's band."""
+        """Redesign the autopilot for the present speed once it left the design's band.
+
+        The controller's memory carries over as the error integral ``∫e``, not as the integral
+        term ``Ki ∫e``: its first state is rescaled by ``Ki'/Ki`` (= ``Kp'/Kp``, ``Ki = Kp ωn/10``),
+        as if the new gains had been in force. Carrying the term over unchanged stalls a turn
+        made while accelerating: with the rudder saturated the back-calculation has wound the
+        term to about ``limit - (Kp e - Kd r)`` with the low-speed gains (24 times the 12-kn ones at
+        2.5 kn), and against the next, smaller ``Kp e`` it orders the rudder hard the other way.
+        Measured (a 60 deg course order with 12 kn from 2.5 kn, ``tests/unit/test_ship_speed.py``):
+        within 2 deg after 805 s unscaled (it stalled at 17 deg), 421 s rescaled; 76 s at a steady
+        12 kn.
+        """
         speed = self.state.speed
         if speed >= STEERAGE_SPEED and abs(speed - self._design_speed) > \
                 AUTOPILOT_SCHEDULE_BAND * self._design_speed:
+            old_kp = self._dd[0]
             self._design_speed = speed
             self._use_design()
+            x1, x2 = self.controller_state
+            self.controller_state = [x1 * self._dd[0] / old_kp, x2]
 
     def steps_in(self, duration: float) -> int:
         """Number of internal steps in ``duration``; raises if it is not a whole number, or

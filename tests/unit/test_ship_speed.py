@@ -124,3 +124,21 @@ def test_an_invalid_speed_order_is_refused(order):
 def test_surge_parameters_are_validated(name):
     with pytest.raises(ValueError, match=name):
         ShipParameters.mariner(KN12, **{name: -1.0}).validate()
+
+
+def test_a_turn_ordered_while_accelerating_from_low_speed_does_not_stall():
+    """A 60 deg course order with full speed from 2.5 kn: the rescheduled autopilot carries the
+    error integral, not the integral term, over (``NomotoShip._schedule_autopilot``). Carrying
+    the term stalled the turn at 17 deg and took 805 s to come within 2 deg (Table 1, seed 10,
+    rules colregs: it led the own ship to 0.695 nm of a stationary object)."""
+    ship = NomotoShip(ShipParameters.mariner(KN12), ShipState(speed=knots_to_mps(2.5)))
+    headings = []
+    for _ in range(900):
+        ship.advance(1.0, math.radians(60.0), KN12)
+        headings.append(math.degrees(ship.state.heading))
+    headings = np.array(headings)
+    reached = int(np.argmax(np.abs(headings - 60.0) < 2.0))
+    assert 0 < reached < 500, reached
+    assert headings.max() < 62.0
+    # never turned back by more than a few degrees on the way (the stall turned back 10 deg)
+    assert (np.maximum.accumulate(headings) - headings).max() < 3.0
