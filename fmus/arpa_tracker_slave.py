@@ -89,6 +89,8 @@ class ArpaTrackerSlave(NavgameSlave):
     description = "ARPA: radar, gyro and log errors, Kalman target tracks, DCPA/TCPA"
     capacity = 20
     state_attributes = ("tracker",)
+    #: no track before the first scan: the outputs keep their start values through initialisation
+    outputs_calculated_at_initialization = False
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

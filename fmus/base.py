@@ -8,8 +8,24 @@ The base class also
 
 * writes FMI ``UnitDefinitions`` (with navigator display units) and ``unit``/``displayUnit``
   attributes into the model description,
-* gives every output ``initial="exact"`` with a start value (pythonfmu 0.7 writes no
-  ``InitialUnknowns``) and declares Integer/Boolean variables ``discrete``,
+* writes the model structure a strict reader needs (issue 18; pythonfmu 0.7 writes neither):
+  every output under ``ModelStructure/Outputs`` with ``dependencies=""`` (a co-simulation
+  slave's outputs change only in ``fmi2DoStep``, so none depends directly on an input: without
+  the attribute FMI 2.0 §2.2.8 reads "depends on every input", and OMSimulator saw a false
+  algebraic loop through tracker, own ship and controller); the outputs a slave computes in
+  initialisation from its parameters (:attr:`NavgameSlave.outputs_calculated_at_initialization`;
+  Boolean outputs excepted, :meth:`NavgameSlave._write_model_structure`) as
+  ``initial="calculated"`` without a start value, listed in ``InitialUnknowns`` with their
+  dependencies on the parameters; the other outputs ``initial="exact"`` with their start
+  value; a ``DefaultExperiment`` (:data:`DEFAULT_EXPERIMENT`); Integer/Boolean variables
+  ``discrete``,
+* checks the type in every getter and setter: ``fmi2GetReal`` on an Integer variable, or
+  ``fmi2SetReal`` on a Boolean one, is refused with a logged message naming the variable, its
+  type and the function to use (FMI 2.0 defines each function for the variables of its own
+  type). The status is the one pythonfmu 0.7 gives any exception out of a getter or setter,
+  ``fmi2Fatal`` (its C++ layer, ``handle_py_exception``), not FMI's ``fmi2Error``; the instance
+  does stay usable. A host that sets Integer or Boolean inputs through ``fmi2SetReal``
+  (cofmupy 1.0 does) gets that refusal instead of a silent conversion,
 * turns any failure in initialisation or stepping into a logged message and an FMI error
   status instead of an exception escaping into the host, refuses non-finite inputs and
   communication points, and refuses a step whose Real outputs would not be finite (the last
@@ -32,10 +48,10 @@ import pickle
 from typing import Any
 from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
+from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 from pythonfmu.enums import Fmi2Initial
-from pythonfmu.variables import Real
+from pythonfmu.variables import Boolean, Integer, Real
 
 # unit name -> (SI base-unit exponents, display units {name: (factor, offset)})
 # display value = factor * SI value + offset (FMI 2.0 §2.2.2).
@@ -51,6 +67,12 @@ UNIT_DEFINITIONS: dict[str, tuple[dict[str, int], dict[str, tuple[float, float]]
     "1": ({}, {}),
 }
 DEFAULT_DISPLAY_UNIT = {"m": "nmi", "rad": "deg", "m/s": "kn", "rad/s": "deg/s", "s": None}
+
+#: The model description's ``DefaultExperiment``: Table 1's 90 minutes at the scenarios' 1-s
+#: communication step (``[simulation] step_s``).
+DEFAULT_EXPERIMENT = DefaultExperiment(start_time=0.0, stop_time=5400.0, step_size=1.0)
+
+_TYPE_NAMES = {Real: "Real", Integer: "Integer", Boolean: "Boolean"}
 
 _CAUSALITY = {
     "parameter": Fmi2Causality.parameter,
@@ -108,6 +130,9 @@ class NavgameSlave(Fmi2Slave):
 
     #: Attribute names (besides the value list) that make up the FMU state.
     state_attributes: tuple[str, ...] = ()
+    #: Whether ``initialize_model`` computes the outputs from the parameters (then they are
+    #: ``initial="calculated"`` and ``InitialUnknowns``), or leaves them at their start values.
+    outputs_calculated_at_initialization: bool = True
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -115,6 +140,7 @@ class NavgameSlave(Fmi2Slave):
         self._units: dict[int, tuple[str, str | None]] = {}
         self._real_inputs: list[int] = []
         self._name_to_vr: dict[str, int] = {}
+        self._vrs_of_type: dict[type, set[int]] = {Real: set(), Integer: set(), Boolean: set()}
         self._pick_inputs = None
         self._real_outputs: list[int] = []
         self._pick_outputs = None
@@ -155,6 +181,7 @@ class NavgameSlave(Fmi2Slave):
             kwargs["initial"] = Fmi2Initial.exact
         var = kind(name, start=start, **kwargs)
         self.register_variable(var, nested=False)
+        self._vrs_of_type[kind].add(vr)
         if kind is Real:
             if unit not in UNIT_DEFINITIONS:
                 raise KeyError(f"unknown unit {unit!r} for {name}")
@@ -186,48 +213,56 @@ class NavgameSlave(Fmi2Slave):
         return self._values[self._name_to_vr[name]]
 
     # -- fast bulk access (pythonfmu calls these from fmi2Get*/fmi2Set*) ------------------------
-    def _check_references(self, vrs) -> None:
+    def _check_references(self, vrs, kind: type, function: str) -> None:
         """Refuse value references that name no variable (pythonfmu passes an unsigned value
-        reference as a C int: 2^32 - 1 arrives as -1, which would index from the end)."""
-        if vrs and (min(vrs) < 0 or max(vrs) >= len(self._values)):
-            bad = next(vr for vr in vrs if not 0 <= vr < len(self._values))
-            raise FmuInputError(f"value reference {bad} is not a variable of this FMU")
+        reference as a C int: 2^32 - 1 arrives as -1, which would index from the end), or a
+        variable of another type than ``function``'s (``kind``)."""
+        if self._vrs_of_type[kind].issuperset(vrs):
+            return
+        for vr in vrs:
+            if not 0 <= vr < len(self._values):
+                raise FmuInputError(f"{function}: value reference {vr} is not a variable of this FMU")
+            if vr not in self._vrs_of_type[kind]:
+                actual = next(_TYPE_NAMES[k] for k, refs in self._vrs_of_type.items() if vr in refs)
+                raise FmuInputError(f"{function}: {self.vars[vr].name} (value reference {vr}) is "
+                                    f"{'an' if actual == 'Integer' else 'a'} {actual} variable; "
+                                    f"use fmi2{'Get' if 'Get' in function else 'Set'}{actual}")
 
     @fmi_entry_point
     def get_real(self, vrs):
-        self._check_references(vrs)
+        self._check_references(vrs, Real, "fmi2GetReal")
         values = self._values
         return [float(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_real(self, vrs, values):
-        self._check_references(vrs)
+        self._check_references(vrs, Real, "fmi2SetReal")
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = value
 
     @fmi_entry_point
     def get_integer(self, vrs):
-        self._check_references(vrs)
+        self._check_references(vrs, Integer, "fmi2GetInteger")
         values = self._values
         return [int(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_integer(self, vrs, values):
-        self._check_references(vrs)
+        self._check_references(vrs, Integer, "fmi2SetInteger")
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = int(value)
 
     @fmi_entry_point
     def get_boolean(self, vrs):
-        self._check_references(vrs)
+        self._check_references(vrs, Boolean, "fmi2GetBoolean")
         values = self._values
         return [bool(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_boolean(self, vrs, values):
-        self._check_references(vrs)
+        self._check_references(vrs, Boolean, "fmi2SetBoolean")
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = bool(value)
@@ -407,7 +442,9 @@ class NavgameSlave(Fmi2Slave):
 
     # -- model description ------------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] = None) -> Element:
+        self.default_experiment = DEFAULT_EXPERIMENT
         root = super().to_xml(model_options or {})
+        self._write_model_structure(root)
         used = sorted({unit for unit, _ in self._units.values()})
         unit_defs = Element("UnitDefinitions")
         for name in used:
@@ -431,3 +468,31 @@ class NavgameSlave(Fmi2Slave):
                 if display:
                     real.set("displayUnit", display)
         return root
+
+    def _write_model_structure(self, root: Element) -> None:
+        """Outputs with ``dependencies=""``; calculated outputs and ``InitialUnknowns`` (module
+        docstring). Indices count ``ModelVariables`` from 1 (FMI 2.0 §2.2.8)."""
+        variables = list(root.find("ModelVariables"))
+        index = {sv.get("name"): i + 1 for i, sv in enumerate(variables)}
+        parameters = " ".join(str(index[v.name]) for v in self.vars.values()
+                              if v.causality == Fmi2Causality.parameter)
+        structure = root.find("ModelStructure")
+        outputs = structure.find("Outputs")
+        if outputs is None:
+            return
+        for unknown in outputs:
+            unknown.set("dependencies", "")
+        if not self.outputs_calculated_at_initialization:
+            return
+        initial = SubElement(structure, "InitialUnknowns")
+        for sv in variables:
+            # Boolean outputs stay exact: libcosim has no Boolean time series, so the engine
+            # takes their start-time value from the declared start, and navgame's Boolean
+            # outputs do keep it through initialisation (tests/fmu/test_model_description_strict.py)
+            if sv.get("causality") != "output" or sv.find("Boolean") is not None:
+                continue
+            sv.set("initial", "calculated")
+            for typed in sv:
+                typed.attrib.pop("start", None)
+            SubElement(initial, "Unknown", index=str(index[sv.get("name")]), dependencies=parameters)
+

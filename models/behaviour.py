@@ -172,8 +172,11 @@ class TargetBehaviour:
         p = self.params
         if self._next_random_change is None:
             self._next_random_change = time + float(self._rng.exponential(p.random_mean_interval))
+        alterations = p.alterations
         while time >= self._next_random_change - 1e-9:
-            self.alteration = float(self._rng.choice(p.alterations))
+            # the draws of Generator.choice(alterations), 5x faster: a step of 10^9 s takes
+            # 1.7 million changes (fuzzing found it over the 60-s case limit)
+            self.alteration = float(alterations[self._rng.integers(len(alterations))])
             self.decision_count += 1
             self._next_random_change += float(self._rng.exponential(p.random_mean_interval))
 

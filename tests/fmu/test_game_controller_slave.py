@@ -206,11 +206,11 @@ def test_state_restore_rewinds_the_decision_grid():
     assert h.get("decision_count") == 1
 
 
-def test_model_description_is_exact_and_discrete_where_it_must_be():
+def test_model_description_is_calculated_and_discrete_where_it_must_be():
     xml = Harness().slave.to_xml()
     for sv in xml.find("ModelVariables"):
-        if sv.get("causality") == "output":
-            assert sv.get("initial") == "exact"
+        if sv.get("causality") == "output":      # published by initialize_model; Booleans
+            assert sv.get("initial") == ("exact" if sv.find("Boolean") is not None else "calculated")
         if sv.find("Integer") is not None or sv.find("Boolean") is not None:
             assert sv.get("variability") in ("discrete", "fixed")
     assert np.isin(["rad", "m", "s", "m/s"],

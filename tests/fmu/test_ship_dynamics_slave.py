@@ -83,12 +83,12 @@ def test_state_round_trip_reproduces_the_continuation_exactly():
     assert isinstance(pickle.loads(blob), dict)
 
 
-def test_outputs_are_exact_with_start_values_and_discrete_types_declared():
+def test_outputs_are_calculated_without_start_values_and_units_declared():
     slave = ShipDynamicsSlave(instance_name="x")
     xml = slave.to_xml()
     for sv in xml.find("ModelVariables"):
-        if sv.get("causality") == "output":
-            assert sv.get("initial") == "exact" and sv.find("Real").get("start") is not None
+        if sv.get("causality") == "output":     # position etc. from the initial_* parameters
+            assert sv.get("initial") == "calculated" and sv.find("Real").get("start") is None
         assert sv.find("Real").get("unit") is not None
     assert xml.find("UnitDefinitions") is not None
 
