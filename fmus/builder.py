@@ -59,6 +59,40 @@ FMU_SPECS: tuple[FmuSpec, ...] = (
 )
 
 
+def host_requirements_html(spec: FmuSpec) -> str:
+    """The FMU's ``documentation/index.html`` (FMI 2.0 §2.2.9): what a host must provide.
+
+    A pythonfmu FMU's binary embeds CPython: the host process must be able to load the shared
+    ``libpython`` it was built against, and the Python packages in ``resources/requirements.txt``
+    must be importable there. Nothing in the model description can say so, and C++ hosts (the
+    ``ecos`` CLI, proxyfmu) crash with ``undefined symbol: _Py_NoneStruct`` without it.
+    """
+    import sys
+    version = f"{sys.version_info.major}.{sys.version_info.minor}"
+    packages = ", ".join(spec.requirements)
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{spec.model_identifier} (navgame)</title></head>
+<body>
+<h1>{spec.model_identifier}</h1>
+<p>An FMI 2.0 co-simulation FMU of navgame, built with pythonfmu: its binary runs the model in
+an embedded CPython {version} interpreter.</p>
+<h2>What the host process needs</h2>
+<ul>
+<li>The shared library <code>libpython{version}</code> loadable in the host process. A Python
+host (fmpy, libcosimpy, ecospy) has it already. A C++ host needs it preloaded, for example on
+Linux <code>LD_PRELOAD=$(python{version} -c "import sysconfig, os;
+print(os.path.join(sysconfig.get_config_var('LIBDIR'), sysconfig.get_config_var('LDLIBRARY')))")
+host-command ...</code>; without it the host stops with <code>undefined symbol: _Py_NoneStruct</code>.</li>
+<li>The Python packages of <code>resources/requirements.txt</code> ({packages}) importable by that
+interpreter (<code>pip install -r resources/requirements.txt</code>).</li>
+</ul>
+<p>Outputs change only in <code>fmi2DoStep</code> (no direct feed-through); the variables, their
+units and meanings are in <code>modelDescription.xml</code> and in navgame's
+<code>docs/fmu_variables.md</code>.</p>
+</body></html>
+"""
+
+
 def _stage_navgame(dest: Path) -> Path:
     """Copy the navgame code an FMU needs into ``dest/navgame`` (no tests, no caches)."""
     root = dest / "navgame"
@@ -78,12 +112,16 @@ def build_fmu(spec: FmuSpec, out_dir: Path, max_targets: int = DEFAULT_MAX_TARGE
         requirements = tmp / "requirements.txt"
         requirements.write_text("\n".join(spec.requirements) + "\n")
         package = _stage_navgame(tmp)
+        documentation = tmp / "documentation"
+        documentation.mkdir()
+        (documentation / "index.html").write_text(host_requirements_html(spec))
         target = out_dir / f"{spec.model_identifier}.fmu"
         # unique temporary name, renamed into place: concurrent builds never see half an FMU
         partial = out_dir / f".{spec.model_identifier}.{os.getpid()}.{tmp.name}.partial"
         try:
             FmuBuilder.build_FMU(script, dest=partial.with_suffix(".fmu"),
                                  project_files=[package, requirements],
+                                 documentation_folder=documentation,
                                  canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                                  needsExecutionTool=True)
             partial.with_suffix(".fmu").replace(target)  # atomic: no half-written .fmu under its name

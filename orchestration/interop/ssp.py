@@ -43,6 +43,11 @@ from ..errors import InvalidInputError
 from ..files import atomic_write_bytes
 from .typed import TypedSystem, typed_system, value_text, xml_bytes
 
+#: The name of every component's ``ssv:ParameterSet``: one name that all the start values belong
+#: to, so a host that applies one named set to the whole system (ecos: ``init(parameter_set=
+#: "start values")``) applies all of them; per-component names left every ship at the origin there.
+PARAMETER_SET_NAME = "start values"
+
 __all__ = ["BASE_UNIT_KEYS", "FMU_MIME_TYPE", "OSP_ANNOTATIONS", "SSC", "SSD", "SSV", "export_ssp",
            "fmpy_parameter_set", "prefix_free_names", "ssd_xml", "ssp_bytes", "write_ssp"]
 
@@ -158,7 +163,7 @@ def ssd_xml(typed: TypedSystem, names: dict[str, str], system_name: str) -> byte
                 connector = SubElement(connectors, f"{{{SSD}}}Connector", name=name, kind=var.causality)
                 attrs = {"unit": var.unit} if var.type == "Real" and var.unit else {}
                 SubElement(connector, f"{{{SSC}}}{var.type}", attrs)
-        _parameter_binding(comp, typed, spec.name, f"{names[spec.name]}_start_values")
+        _parameter_binding(comp, typed, spec.name, PARAMETER_SET_NAME)
     connections = SubElement(sys_el, f"{{{SSD}}}Connections")
     for con in system.connections:
         SubElement(connections, f"{{{SSD}}}Connection", startElement=names[con.source],

@@ -3,12 +3,13 @@ import subprocess
 import sys
 import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
-from navgame.orchestration.interop.ssp import fmpy_parameter_set, prefix_free_names
+from navgame.orchestration.interop.ssp import PARAMETER_SET_NAME, fmpy_parameter_set, prefix_free_names
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"
@@ -47,6 +48,18 @@ def test_start_values_are_inline_parameter_sets_fmpy_can_apply(ssp):
     present = sorted(n for n in parameters if n.endswith(".present"))
     assert len(present) == 14 and all(parameters[n].value == "true" for n in present)   # no 'false'
     assert "target_1_.speed" in parameters and "target_1.speed" not in parameters
+
+
+def test_every_component_s_start_values_belong_to_one_named_parameter_set(ssp):
+    """One set name for the whole system (issue 18): ecos applies one named set to every
+    component (``init(parameter_set="start values")``); with a name per component no single
+    call applied them and every ship started at the origin (Table 1 own track 14.2 km off)."""
+    with zipfile.ZipFile(ssp) as archive:
+        root = ElementTree.fromstring(archive.read("SystemStructure.ssd"))
+    sets = [e for e in root.iter() if e.tag.endswith("}ParameterSet")]
+    components = [e for e in root.iter() if e.tag.endswith("}Component")]
+    assert len(sets) == len(components) == 17
+    assert {e.get("name") for e in sets} == {PARAMETER_SET_NAME} == {"start values"}
 
 
 def test_connectors_are_connected_variables_and_probes_only(ssp):
