@@ -1,0 +1,69 @@
+"""ecos (ecospy, from the package index) runs the exported ``.ssp`` as it is (issue 18).
+
+Table 1 (set D, G, seed 1, 1500 s) exported with ``export_ssp``, run by ecos in its own process
+(``tests/hosts/ecos_ssp.py``) with ``init(parameter_set="start values")``: the own ship's track
+equals navgame's ``fmu`` engine within 1 m (measured 0 m; ecos steps fixed-step Jacobi and feeds
+the outputs after initialisation, like navgame's master). The check can fail: without naming the
+set ecos applies no start values, every ship starts at the origin, and the track is kilometres
+off.
+"""
+import csv
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from navgame.orchestration.interop.ssp import PARAMETER_SET_NAME, export_ssp
+from navgame.orchestration.runs.run import RunOptions, simulate
+from navgame.orchestration.scenario.model import packaged_scenario, scenario_from_dict
+from navgame.orchestration.scenario.wiring import system_from_scenario
+
+SCRIPT = Path(__file__).resolve().parents[1] / "hosts" / "ecos_ssp.py"
+STOP_TIME_S = 1500
+CAPACITY = 20
+
+
+def table1(algorithm: str):
+    data = tomllib.loads(packaged_scenario("lisowski2023_table1.toml").read_text())
+    data["simulation"]["stop_time_s"] = STOP_TIME_S
+    data["control"].update(strategy_set="D", algorithm=algorithm)
+    return scenario_from_dict(data, "table1_set_D")
+
+
+@pytest.fixture(scope="module")
+def table1_ssp(fmu_dir, tmp_path_factory):
+    scenario = table1("G")
+    recording, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
+    assert recording.complete
+    system = system_from_scenario(scenario, capacity=CAPACITY)
+    fmu_paths = {m: fmu_dir / f"{m}.fmu" for m in system.models()}
+    ssp = export_ssp(system, fmu_paths, tmp_path_factory.mktemp("ssp"), "table1")
+    reference = np.column_stack([recording.column("own.north"), recording.column("own.east")])
+    return ssp, reference, tmp_path_factory.mktemp("ecos")
+
+
+def _ecos_track(ssp, out: Path, parameter_set):
+    command = [sys.executable, str(SCRIPT), str(ssp), str(out), "--stop-time", str(STOP_TIME_S)]
+    if parameter_set is not None:
+        command += ["--parameter-set", parameter_set]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    return np.array([[float(r["own.north"]), float(r["own.east"])] for r in rows])
+
+
+def test_ecos_runs_the_exported_ssp_like_the_fmu_engine(table1_ssp):
+    ssp, reference, tmp = table1_ssp
+    track = _ecos_track(ssp, tmp / "named.csv", PARAMETER_SET_NAME)
+    assert track.shape == reference.shape == (STOP_TIME_S + 1, 2)
+    assert np.max(np.hypot(*(track - reference).T)) <= 1.0
+
+
+def test_without_the_named_set_ecos_applies_no_start_values_and_the_check_fails(table1_ssp):
+    ssp, reference, tmp = table1_ssp
+    track = _ecos_track(ssp, tmp / "unnamed.csv", None)
+    assert np.max(np.hypot(*(track - reference).T)) > 1000.0
