@@ -56,6 +56,7 @@ FMU_SPECS: tuple[FmuSpec, ...] = (
     FmuSpec("GameController", "game_controller_slave", "GameControllerSlave", ("numpy", "scipy", "highspy"),
             takes_capacity=True),
     FmuSpec("TargetBehaviour", "target_behaviour_slave", "TargetBehaviourSlave", ("numpy", "scipy")),
+    FmuSpec("Schedule", "schedule_slave", "ScheduleSlave", ("numpy",)),
 )
 
 

@@ -49,7 +49,7 @@ def cmd_export(args) -> int:
     from ..cosim.fmu_cache import ensure_fmus
     from ..files import prepare_output_dir
     from ..interop.osp import export_osp, exported_files
-    from ..interop.ssp import ssp_bytes, write_ssp
+    from ..interop.ssp import ssp_bytes, with_schedules, write_ssp
     from ..scenario.model import load_scenario
     from ..scenario.overrides import apply_overrides
     from ..scenario.wiring import system_from_scenario
@@ -69,7 +69,10 @@ def cmd_export(args) -> int:
     prepare_output_dir(args.out, args.overwrite, [f"{name}.ssp"], what="an export")
     with POLICY.phase("writing", "defer", cut=True):
         path = write_ssp(data, args.out, name)
-    print(f"SSP package {path}: {len(system.components)} components, {len(system.connections)} connections")
+    exported = with_schedules(system)
+    schedules = len(exported.components) - len(system.components)
+    print(f"SSP package {path}: {len(exported.components)} components, {len(exported.connections)} connections"
+          + (f" ({schedules} Schedule components for the timed events)" if schedules else ""))
     return EXIT_OK
 
 

@@ -25,8 +25,9 @@ libcosim (``CosimExecution.from_ssp_file``) runs the package as it is. What fmpy
 * It reads every Boolean literal of a parameter set as true (``value != 0.0`` on the string),
   so Boolean start values equal to the FMU's own start value are left out (the unused
   ``target[k].present = false`` slots); ``true`` is read correctly.
-* It has no timed events: a system with events (manoeuvres) is refused (use the OSP export and
-  libcosim's scenario file for those).
+* SSP has no timed events: each input with events (a ship's manoeuvres) is fed instead by a
+  ``Schedule`` FMU that outputs the ordered value by the master's rule (:func:`with_schedules`,
+  ``fmus/schedule_slave.py``); an input that has events and is also connected is refused.
 * It feeds 0.0 into every connected input for the first step (connector values start at 0.0),
   where navgame's master and libcosim feed the outputs after initialisation; the first radar
   scan therefore differs (see ``tests/crosscheck/test_four_masters.py`` and the README).
@@ -35,10 +36,11 @@ from __future__ import annotations
 
 import io
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, register_namespace
 
-from ..cosim.structure import SystemDescription
+from ..cosim.structure import ComponentSpec, Connection, SystemDescription
 from ..errors import InvalidInputError
 from ..files import atomic_write_bytes
 from .typed import TypedSystem, typed_system, value_text, xml_bytes
@@ -179,13 +181,42 @@ def ssd_xml(typed: TypedSystem, names: dict[str, str], system_name: str) -> byte
     return xml_bytes(root)
 
 
+def with_schedules(system: SystemDescription) -> SystemDescription:
+    """``system`` without timed events: each input that has them is fed instead by a
+    ``Schedule`` component (``schedule_<component>_<variable>``) whose ``value`` takes the
+    events' values at the master's communication points (``fmus/schedule_slave.py``), starting
+    from the input's start value. An input that is already connected cannot take one."""
+    if not system.events:
+        return system
+    from navgame.fmus.schedule_slave import SCHEDULE_CAPACITY
+    groups: dict[tuple[str, str], list] = {}
+    for event in system.events:
+        groups.setdefault((event.component, event.variable), []).append(event)
+    connected = {(c.target, c.target_variable) for c in system.connections}
+    specs = {spec.name: spec for spec in system.components}
+    components, connections = list(system.components), list(system.connections)
+    for (component, variable), events in groups.items():
+        if (component, variable) in connected:
+            raise InvalidInputError(f"timed events set '{component}.{variable}', which is also "
+                                    f"connected: an SSP system cannot override a connected input")
+        if len(events) > SCHEDULE_CAPACITY:
+            raise InvalidInputError(f"'{component}.{variable}' has {len(events)} timed events; the "
+                                    f"SSP export's Schedule holds at most {SCHEDULE_CAPACITY}")
+        name = f"schedule_{component}_{variable}"
+        start = {"initial_value": float(specs[component].start_values.get(variable, 0.0)),
+                 "event_count": len(events)}
+        for k, event in enumerate(events, start=1):
+            start[f"event[{k}].time"] = float(event.time)
+            start[f"event[{k}].value"] = float(event.value)
+        components.append(ComponentSpec(name, "Schedule", start))
+        connections.append(Connection(name, "value", component, variable))
+    return replace(system, components=tuple(components), connections=tuple(connections), events=())
+
+
 def ssp_bytes(system: SystemDescription, fmu_paths: dict[str, Path], system_name: str) -> bytes:
-    """The ``.ssp`` archive of ``system`` in memory."""
-    if system.events:
-        first = system.events[0]
-        raise InvalidInputError(
-            f"the system has timed events ({first.component}.{first.variable} at t = {first.time:g} s); "
-            f"fmpy's SSP master has no timed events: use 'navgame export osp' (libcosim scenario) instead")
+    """The ``.ssp`` archive of ``system`` in memory (timed events become ``Schedule``
+    components, :func:`with_schedules`)."""
+    system = with_schedules(system)
     typed = typed_system(system, fmu_paths)
     names = prefix_free_names([spec.name for spec in system.components])
     buffer = io.BytesIO()

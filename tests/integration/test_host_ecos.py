@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from navgame.fmus.builder import FMU_SPECS
 from navgame.orchestration.interop.ssp import PARAMETER_SET_NAME, export_ssp
 from navgame.orchestration.runs.run import RunOptions, simulate
 from navgame.orchestration.scenario.model import packaged_scenario, scenario_from_dict
@@ -67,3 +68,30 @@ def test_without_the_named_set_ecos_applies_no_start_values_and_the_check_fails(
     ssp, reference, tmp = table1_ssp
     track = _ecos_track(ssp, tmp / "unnamed.csv", None)
     assert np.max(np.hypot(*(track - reference).T)) > 1000.0
+
+
+def test_the_demo_s_manoeuvres_run_in_ecos_through_the_schedule_fmu(fmu_dir, tmp_path):
+    """The demo (own ship's timed course orders) from the ``.ssp``: the Schedule FMU gives the
+    orders at the master's communication points, so ecos equals the fmu engine (measured 0 m);
+    the same system exported without its events is hundreds of metres off (the check can fail)."""
+    from dataclasses import replace
+    scenario = scenario_from_dict(tomllib.loads(packaged_scenario("demo_two_ships.toml").read_text()), "demo")
+    recording, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
+    reference = np.column_stack([recording.column("own.north"), recording.column("own.east")])
+    system = system_from_scenario(scenario, capacity=CAPACITY)
+    assert system.events
+    fmu_paths = {spec.model_identifier: fmu_dir / f"{spec.model_identifier}.fmu" for spec in FMU_SPECS}
+    stop = str(system.stop_time)
+    tracks = {}
+    for label, exported in (("scheduled", system), ("no events", replace(system, events=()))):
+        ssp = export_ssp(exported, fmu_paths, tmp_path / label.replace(" ", "_"), "demo")
+        out = tmp_path / f"{label.replace(' ', '_')}.csv"
+        done = subprocess.run([sys.executable, str(SCRIPT), str(ssp), str(out), "--stop-time", stop,
+                               "--parameter-set", PARAMETER_SET_NAME], capture_output=True, text=True,
+                              timeout=600)
+        assert done.returncode == 0, done.stderr[-2000:]
+        with open(out) as f:
+            tracks[label] = np.array([[float(r["own.north"]), float(r["own.east"])] for r in csv.DictReader(f)])
+    assert np.max(np.hypot(*(tracks["scheduled"] - reference).T)) <= 1.0
+    assert np.max(np.hypot(*(tracks["no events"] - reference).T)) > 100.0
+

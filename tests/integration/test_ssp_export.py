@@ -2,6 +2,7 @@
 import subprocess
 import sys
 import zipfile
+from dataclasses import replace
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -9,7 +10,11 @@ import numpy as np
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
-from navgame.orchestration.interop.ssp import PARAMETER_SET_NAME, fmpy_parameter_set, prefix_free_names
+from navgame.fmus.schedule_slave import SCHEDULE_CAPACITY
+from navgame.orchestration.cosim.structure import ComponentSpec, Connection, SystemDescription, TimedEvent
+from navgame.orchestration.errors import InvalidInputError
+from navgame.orchestration.interop.ssp import (PARAMETER_SET_NAME, fmpy_parameter_set, prefix_free_names,
+                                               with_schedules)
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"
@@ -79,11 +84,37 @@ def test_fmpy_simulate_ssp_runs_the_package(ssp):
     assert result["controller.decision_count"][-1] == 2
 
 
-def test_timed_events_are_refused_without_writing(fmu_dir, tmp_path):
+def test_timed_events_become_a_schedule_component(fmu_dir, tmp_path):
+    """The demo's manoeuvres (own.course_order at 60 s ...) are exported as a Schedule FMU
+    connected to that input (issue 18; the export refused such scenarios before)."""
     out = tmp_path / "demo"
     proc = navgame("export", "ssp", DEMO, "--out", out, "--fmu-dir", fmu_dir)
-    assert proc.returncode == 2 and "timed events" in proc.stderr and "export osp" in proc.stderr
-    assert "Traceback" not in proc.stderr and not out.exists()
+    assert proc.returncode == 0, proc.stderr
+    assert "Schedule components for the timed events" in proc.stdout
+    ssp = out / "demo_two_ships.ssp"
+    with zipfile.ZipFile(ssp) as archive:
+        assert "resources/Schedule.fmu" in archive.namelist()
+    ssd = read_ssd(str(ssp))
+    schedule = next(e for e in ssd.system.elements if e.name == "schedule_own_course_order")
+    assert [c.name for c in schedule.connectors] == ["value"]
+    assert any(c.startElement == "schedule_own_course_order" and c.endElement == "own"
+               and c.endConnector == "course_order" for c in ssd.system.connections)
+    parameters = {p.name: p.value for p in fmpy_parameter_set(ssp).parameters}
+    assert int(parameters["schedule_own_course_order.event_count"]) >= 1
+
+
+def test_an_input_with_timed_events_that_is_also_connected_is_refused():
+    system = SystemDescription(
+        components=(ComponentSpec("own", "ShipDynamics"), ComponentSpec("controller", "GameController")),
+        connections=(Connection("controller", "course_order", "own", "course_order"),),
+        events=(TimedEvent(60.0, "own", "course_order", 0.5),), probes=(), step=1.0, n_steps=10)
+    with pytest.raises(InvalidInputError, match="'own.course_order', which is also connected"):
+        with_schedules(system)
+    many = replace(system, connections=(), events=tuple(
+        TimedEvent(float(t), "own", "course_order", 0.1) for t in range(SCHEDULE_CAPACITY + 1)))
+    with pytest.raises(InvalidInputError, match=f"at most {SCHEDULE_CAPACITY}"):
+        with_schedules(many)
+    assert with_schedules(replace(system, events=())) == replace(system, events=())
 
 
 @pytest.mark.parametrize("names, expected", [
