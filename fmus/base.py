@@ -133,6 +133,8 @@ class NavgameSlave(Fmi2Slave):
     #: Whether ``initialize_model`` computes the outputs from the parameters (then they are
     #: ``initial="calculated"`` and ``InitialUnknowns``), or leaves them at their start values.
     outputs_calculated_at_initialization: bool = True
+    #: written by pythonfmu (which reads the class attribute first)
+    default_experiment = DEFAULT_EXPERIMENT
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -442,7 +444,6 @@ class NavgameSlave(Fmi2Slave):
 
     # -- model description ------------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] = None) -> Element:
-        self.default_experiment = DEFAULT_EXPERIMENT
         root = super().to_xml(model_options or {})
         self._write_model_structure(root)
         used = sorted({unit for unit, _ in self._units.values()})
@@ -495,4 +496,3 @@ class NavgameSlave(Fmi2Slave):
             for typed in sv:
                 typed.attrib.pop("start", None)
             SubElement(initial, "Unknown", index=str(index[sv.get("name")]), dependencies=parameters)
-

@@ -77,13 +77,13 @@ from .colregs import Encounter, classify_encounters
 from .kinematics import cpa
 from .metrics import angle_difference
 from .risk import RiskWeights, TrackedSituation, collision_risk
-from .units import nm_to_m
+from .units import knots_to_mps, nm_to_m
 
 #: How the decision reads the Rules: "article" (none: the article's game) or "colregs".
 RULES = ("article", "colregs")
 #: A target slower than this (m/s, 0.5 kn) is not under way: no COLREG role, and no course whose
 #: change could mean anything (a stationary object's course estimate is noise).
-NOT_UNDER_WAY = 0.5 * 1852.0 / 3600.0
+NOT_UNDER_WAY = knots_to_mps(0.5)
 
 
 @dataclass(frozen=True)

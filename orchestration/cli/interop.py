@@ -65,11 +65,11 @@ def cmd_export(args) -> int:
               f"{len(system.components)} simulators, {len(system.models())} FMUs with OspModelDescriptions"
               + (", timed events in events.json" if system.events else ""))
         return EXIT_OK
-    data = ssp_bytes(system, fmu_paths, name)    # refuses what SSP cannot carry, before writing
+    exported = with_schedules(system, fmu_paths)
+    data = ssp_bytes(exported, fmu_paths, name)    # refuses what SSP cannot carry, before writing
     prepare_output_dir(args.out, args.overwrite, [f"{name}.ssp"], what="an export")
     with POLICY.phase("writing", "defer", cut=True):
         path = write_ssp(data, args.out, name)
-    exported = with_schedules(system)
     schedules = len(exported.components) - len(system.components)
     print(f"SSP package {path}: {len(exported.components)} components, {len(exported.connections)} connections"
           + (f" ({schedules} Schedule components for the timed events)" if schedules else ""))

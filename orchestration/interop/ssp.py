@@ -50,8 +50,9 @@ from .typed import TypedSystem, typed_system, value_text, xml_bytes
 #: "start values")``) applies all of them; per-component names left every ship at the origin there.
 PARAMETER_SET_NAME = "start values"
 
-__all__ = ["BASE_UNIT_KEYS", "FMU_MIME_TYPE", "OSP_ANNOTATIONS", "SSC", "SSD", "SSV", "export_ssp",
-           "fmpy_parameter_set", "prefix_free_names", "ssd_xml", "ssp_bytes", "write_ssp"]
+__all__ = ["BASE_UNIT_KEYS", "FMU_MIME_TYPE", "OSP_ANNOTATIONS", "PARAMETER_SET_NAME", "SSC", "SSD",
+           "SSV", "export_ssp", "fmpy_parameter_set", "prefix_free_names", "ssd_xml", "ssp_bytes",
+           "with_schedules", "write_ssp"]
 
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -181,14 +182,18 @@ def ssd_xml(typed: TypedSystem, names: dict[str, str], system_name: str) -> byte
     return xml_bytes(root)
 
 
-def with_schedules(system: SystemDescription) -> SystemDescription:
+def with_schedules(system: SystemDescription, fmu_paths: dict[str, Path]) -> SystemDescription:
     """``system`` without timed events: each input that has them is fed instead by a
     ``Schedule`` component (``schedule_<component>_<variable>``) whose ``value`` takes the
     events' values at the master's communication points (``fmus/schedule_slave.py``), starting
-    from the input's start value. An input that is already connected cannot take one."""
+    from the input's start value: the system's, else the FMU's declared one (a ship's
+    ``speed_order`` starts at -1, "no order", not at 0, "stop"). An input that is already
+    connected cannot take one."""
     if not system.events:
         return system
+    # imported here: the slave module loads pythonfmu, which only an SSP export with events needs
     from navgame.fmus.schedule_slave import SCHEDULE_CAPACITY
+    typed = typed_system(system, fmu_paths)
     groups: dict[tuple[str, str], list] = {}
     for event in system.events:
         groups.setdefault((event.component, event.variable), []).append(event)
@@ -203,7 +208,8 @@ def with_schedules(system: SystemDescription) -> SystemDescription:
             raise InvalidInputError(f"'{component}.{variable}' has {len(events)} timed events; the "
                                     f"SSP export's Schedule holds at most {SCHEDULE_CAPACITY}")
         name = f"schedule_{component}_{variable}"
-        start = {"initial_value": float(specs[component].start_values.get(variable, 0.0)),
+        declared = typed.variable(component, variable).start
+        start = {"initial_value": float(specs[component].start_values.get(variable, declared)),
                  "event_count": len(events)}
         for k, event in enumerate(events, start=1):
             start[f"event[{k}].time"] = float(event.time)
@@ -216,7 +222,7 @@ def with_schedules(system: SystemDescription) -> SystemDescription:
 def ssp_bytes(system: SystemDescription, fmu_paths: dict[str, Path], system_name: str) -> bytes:
     """The ``.ssp`` archive of ``system`` in memory (timed events become ``Schedule``
     components, :func:`with_schedules`)."""
-    system = with_schedules(system)
+    system = with_schedules(system, fmu_paths)
     typed = typed_system(system, fmu_paths)
     names = prefix_free_names([spec.name for spec in system.components])
     buffer = io.BytesIO()

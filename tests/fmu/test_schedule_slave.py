@@ -4,7 +4,7 @@ import math
 import pytest
 
 from navgame.fmus.schedule_slave import ScheduleSlave
-from navgame.models.schedule import scheduled_value
+from navgame.models.schedule import Schedule
 
 
 def _slave(initial, events, start=0.0):
@@ -28,7 +28,8 @@ def test_an_event_takes_effect_at_the_first_communication_point_at_or_after_its_
         assert slave.do_step(float(i), 1.0)
         seen[float(i + 1)] = slave.get_real([out])[0]
     assert seen[59.0] == 0.25 and seen[60.0] == 1.0 and seen[90.0] == 1.0 and seen[91.0] == -0.5
-    assert all(seen[t] == scheduled_value(0.25, [60.0, 90.5], [1.0, -0.5], t, 1.0) for t in seen)
+    reference = Schedule(0.25, [60.0, 90.5], [1.0, -0.5])
+    assert all(seen[t] == reference.value_at(t, 1.0) for t in seen)
 
 
 def test_an_event_at_the_start_time_holds_from_initialisation():

@@ -11,6 +11,7 @@ import csv
 import subprocess
 import sys
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -46,8 +47,8 @@ def table1_ssp(fmu_dir, tmp_path_factory):
     return ssp, reference, tmp_path_factory.mktemp("ecos")
 
 
-def _ecos_track(ssp, out: Path, parameter_set):
-    command = [sys.executable, str(SCRIPT), str(ssp), str(out), "--stop-time", str(STOP_TIME_S)]
+def _ecos_track(ssp, out: Path, parameter_set, stop_time: float = STOP_TIME_S):
+    command = [sys.executable, str(SCRIPT), str(ssp), str(out), "--stop-time", str(stop_time)]
     if parameter_set is not None:
         command += ["--parameter-set", parameter_set]
     done = subprocess.run(command, capture_output=True, text=True, timeout=600)
@@ -73,25 +74,17 @@ def test_without_the_named_set_ecos_applies_no_start_values_and_the_check_fails(
 def test_the_demo_s_manoeuvres_run_in_ecos_through_the_schedule_fmu(fmu_dir, tmp_path):
     """The demo (own ship's timed course orders) from the ``.ssp``: the Schedule FMU gives the
     orders at the master's communication points, so ecos equals the fmu engine (measured 0 m);
-    the same system exported without its events is hundreds of metres off (the check can fail)."""
-    from dataclasses import replace
+    the same system exported without its events is more than 100 m off (the check can fail)."""
     scenario = scenario_from_dict(tomllib.loads(packaged_scenario("demo_two_ships.toml").read_text()), "demo")
     recording, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
     reference = np.column_stack([recording.column("own.north"), recording.column("own.east")])
     system = system_from_scenario(scenario, capacity=CAPACITY)
     assert system.events
     fmu_paths = {spec.model_identifier: fmu_dir / f"{spec.model_identifier}.fmu" for spec in FMU_SPECS}
-    stop = str(system.stop_time)
     tracks = {}
-    for label, exported in (("scheduled", system), ("no events", replace(system, events=()))):
-        ssp = export_ssp(exported, fmu_paths, tmp_path / label.replace(" ", "_"), "demo")
-        out = tmp_path / f"{label.replace(' ', '_')}.csv"
-        done = subprocess.run([sys.executable, str(SCRIPT), str(ssp), str(out), "--stop-time", stop,
-                               "--parameter-set", PARAMETER_SET_NAME], capture_output=True, text=True,
-                              timeout=600)
-        assert done.returncode == 0, done.stderr[-2000:]
-        with open(out) as f:
-            tracks[label] = np.array([[float(r["own.north"]), float(r["own.east"])] for r in csv.DictReader(f)])
+    for label, exported in (("scheduled", system), ("no_events", replace(system, events=()))):
+        ssp = export_ssp(exported, fmu_paths, tmp_path / label, "demo")
+        tracks[label] = _ecos_track(ssp, tmp_path / f"{label}.csv", PARAMETER_SET_NAME, system.stop_time)
     assert np.max(np.hypot(*(tracks["scheduled"] - reference).T)) <= 1.0
-    assert np.max(np.hypot(*(tracks["no events"] - reference).T)) > 100.0
+    assert np.max(np.hypot(*(tracks["no_events"] - reference).T)) > 100.0
 

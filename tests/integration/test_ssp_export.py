@@ -103,18 +103,36 @@ def test_timed_events_become_a_schedule_component(fmu_dir, tmp_path):
     assert int(parameters["schedule_own_course_order.event_count"]) >= 1
 
 
-def test_an_input_with_timed_events_that_is_also_connected_is_refused():
-    system = SystemDescription(
+def _ship_system(events, connections=()):
+    return SystemDescription(
         components=(ComponentSpec("own", "ShipDynamics"), ComponentSpec("controller", "GameController")),
-        connections=(Connection("controller", "course_order", "own", "course_order"),),
-        events=(TimedEvent(60.0, "own", "course_order", 0.5),), probes=(), step=1.0, n_steps=10)
+        connections=connections, events=events, probes=(), step=1.0, n_steps=10)
+
+
+def test_an_input_with_timed_events_that_is_also_connected_is_refused(fmu_dir):
+    paths = {"ShipDynamics": fmu_dir / "ShipDynamics.fmu", "GameController": fmu_dir / "GameController.fmu"}
+    system = _ship_system((TimedEvent(60.0, "own", "course_order", 0.5),),
+                          (Connection("controller", "course_order", "own", "course_order"),))
     with pytest.raises(InvalidInputError, match="'own.course_order', which is also connected"):
-        with_schedules(system)
-    many = replace(system, connections=(), events=tuple(
-        TimedEvent(float(t), "own", "course_order", 0.1) for t in range(SCHEDULE_CAPACITY + 1)))
+        with_schedules(system, paths)
+    many = _ship_system(tuple(TimedEvent(float(t), "own", "course_order", 0.1)
+                              for t in range(SCHEDULE_CAPACITY + 1)))
     with pytest.raises(InvalidInputError, match=f"at most {SCHEDULE_CAPACITY}"):
-        with_schedules(many)
-    assert with_schedules(replace(system, events=())) == replace(system, events=())
+        with_schedules(many, paths)
+    assert with_schedules(_ship_system(()), paths) == _ship_system(())
+
+
+def test_a_schedule_starts_from_the_input_s_declared_start_when_the_system_gives_none(fmu_dir):
+    """A speed order with no start value in the system starts at ShipDynamics' -1 ("no order",
+    the ship keeps its speed), not at 0 ("stop")."""
+    paths = {"ShipDynamics": fmu_dir / "ShipDynamics.fmu", "GameController": fmu_dir / "GameController.fmu"}
+    system = _ship_system((TimedEvent(60.0, "own", "speed_order", 3.0),
+                           TimedEvent(30.0, "own", "course_order", 0.2)))
+    system = replace(system, components=(ComponentSpec("own", "ShipDynamics", {"course_order": 0.4}),
+                                          system.components[1]))
+    starts = {spec.name: spec.start_values for spec in with_schedules(system, paths).components}
+    assert starts["schedule_own_speed_order"]["initial_value"] == -1.0
+    assert starts["schedule_own_course_order"]["initial_value"] == 0.4
 
 
 @pytest.mark.parametrize("names, expected", [
