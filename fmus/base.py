@@ -35,7 +35,10 @@ The base class also
   :meth:`NavgameSlave._outlive_pythonfmu_cleanup`,
 * implements ``fmi2GetFMUstate``/``fmi2SetFMUstate`` and serialisation over *everything* that
   determines the future: the variable values and the model object (filters, RNG, controller
-  memory), not only the registered variables.
+  memory), not only the registered variables,
+* runs as the model of an FMI 3.0 shell too (``fmi3_shell=`` keyword, :mod:`navgame.fmus.fmi3`):
+  then its messages go to the shell's log queue unescaped, its refusals name the fmi3 functions,
+  and the references kept alive on an escaping exception are the shell's.
 """
 from __future__ import annotations
 
@@ -73,6 +76,9 @@ DEFAULT_DISPLAY_UNIT = {"m": "nmi", "rad": "deg", "m/s": "kn", "rad/s": "deg/s",
 DEFAULT_EXPERIMENT = DefaultExperiment(start_time=0.0, stop_time=5400.0, step_size=1.0)
 
 _TYPE_NAMES = {Real: "Real", Integer: "Integer", Boolean: "Boolean"}
+#: variable type -> (getter, setter) of FMI 2.0, for messages (an FMI 3.0 shell gives its own)
+FMI2_FUNCTION_NAMES = {Real: ("fmi2GetReal", "fmi2SetReal"), Integer: ("fmi2GetInteger", "fmi2SetInteger"),
+                       Boolean: ("fmi2GetBoolean", "fmi2SetBoolean")}
 
 _CAUSALITY = {
     "parameter": Fmi2Causality.parameter,
@@ -149,6 +155,14 @@ class NavgameSlave(Fmi2Slave):
         self.ready = False
         # pythonfmu's C++ layer passes its logger; the in-process engine and tests do not.
         self._under_pythonfmu_export = kwargs.get("logger") is not None
+        # Inside an FMI 3.0 shell (navgame.fmus.fmi3) the shell is what pythonfmu3 holds: its
+        # references are the ones to keep alive, its log queue the one read, and FMI 3.0's
+        # logger takes a plain message, not a printf format (FMI 3.0 §2.3.1 fmi3LogMessageCallback).
+        shell = kwargs.get("fmi3_shell")
+        self._pythonfmu_owner = shell if shell is not None else self
+        self._log_sink = shell.log_from_model if shell is not None else None
+        self._log_is_format_string = shell is None
+        self.fmi_function_names = shell.function_names if shell is not None else FMI2_FUNCTION_NAMES
         self._vr_fault_time = self.declare(
             "fault_step_error_time", "parameter", -1.0, unit="s", display_unit=None,
             description="test hook: from this time on doStep fails with an error status "
@@ -206,7 +220,10 @@ class NavgameSlave(Fmi2Slave):
         arguments that were never passed and crashes the host (measured: segmentation fault
         in ``fmi2DoStep`` logging a refusal for an instance named ``"%s%n"``).
         """
-        if self._under_pythonfmu_export:
+        if self._log_sink is not None:
+            self._log_sink(str(msg), status, category)
+            return
+        if self._under_pythonfmu_export and self._log_is_format_string:
             msg = str(msg).replace("%", "%%")
         super().log(msg, status, category)
 
@@ -221,50 +238,53 @@ class NavgameSlave(Fmi2Slave):
         variable of another type than ``function``'s (``kind``)."""
         if self._vrs_of_type[kind].issuperset(vrs):
             return
+        setting = function.startswith("set")
+        function = self.fmi_function_names[kind][setting]
         for vr in vrs:
             if not 0 <= vr < len(self._values):
                 raise FmuInputError(f"{function}: value reference {vr} is not a variable of this FMU")
             if vr not in self._vrs_of_type[kind]:
-                actual = next(_TYPE_NAMES[k] for k, refs in self._vrs_of_type.items() if vr in refs)
+                actual = next(k for k, refs in self._vrs_of_type.items() if vr in refs)
+                right = self.fmi_function_names[actual][setting]
                 raise FmuInputError(f"{function}: {self.vars[vr].name} (value reference {vr}) is "
-                                    f"{'an' if actual == 'Integer' else 'a'} {actual} variable; "
-                                    f"use fmi2{'Get' if 'Get' in function else 'Set'}{actual}")
+                                    f"{'an' if actual is Integer else 'a'} {_TYPE_NAMES[actual]} "
+                                    f"variable; use {right}")
 
     @fmi_entry_point
     def get_real(self, vrs):
-        self._check_references(vrs, Real, "fmi2GetReal")
+        self._check_references(vrs, Real, "get_real")
         values = self._values
         return [float(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_real(self, vrs, values):
-        self._check_references(vrs, Real, "fmi2SetReal")
+        self._check_references(vrs, Real, "set_real")
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = value
 
     @fmi_entry_point
     def get_integer(self, vrs):
-        self._check_references(vrs, Integer, "fmi2GetInteger")
+        self._check_references(vrs, Integer, "get_integer")
         values = self._values
         return [int(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_integer(self, vrs, values):
-        self._check_references(vrs, Integer, "fmi2SetInteger")
+        self._check_references(vrs, Integer, "set_integer")
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = int(value)
 
     @fmi_entry_point
     def get_boolean(self, vrs):
-        self._check_references(vrs, Boolean, "fmi2GetBoolean")
+        self._check_references(vrs, Boolean, "get_boolean")
         values = self._values
         return [bool(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_boolean(self, vrs, values):
-        self._check_references(vrs, Boolean, "fmi2SetBoolean")
+        self._check_references(vrs, Boolean, "set_boolean")
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = bool(value)
@@ -312,7 +332,8 @@ class NavgameSlave(Fmi2Slave):
         if not self._under_pythonfmu_export:
             raise exc
         self._outlive_pythonfmu_cleanup()
-        raise FmuInputError(str(exc).replace("%", "%%")) from None
+        text = str(exc).replace("%", "%%") if self._log_is_format_string else str(exc)
+        raise FmuInputError(text) from None
 
     def _outlive_pythonfmu_cleanup(self) -> None:
         """Call before an exception escapes into pythonfmu's C++ layer.
@@ -326,11 +347,13 @@ class NavgameSlave(Fmi2Slave):
         each of the three per escaping exception keeps them alive: later calls are answered
         normally (``doStep`` is refused: not initialised) and freeing is safe. The cost is
         that a refused instance is never garbage-collected. Outside pythonfmu's C++ layer
-        (in-process engine, tests) nothing is done.
+        (in-process engine, tests) nothing is done. pythonfmu3 0.3.4 does the same
+        (``cleanPyObject``) to the FMI 3.0 shell that holds this slave: the shell is kept.
         """
         if not self._under_pythonfmu_export:
             return
-        for obj in (self, type(self), self.log_queue):
+        owner = self._pythonfmu_owner   # the object pythonfmu holds: this slave, or its FMI 3.0 shell
+        for obj in (owner, type(owner), owner.log_queue):
             _add_reference(obj)
 
     def do_step(self, current_time: float, step_size: float) -> bool:

@@ -11,3 +11,12 @@ def fmu_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("fmus")
     build_all(out)
     return out
+
+
+@pytest.fixture(scope="session")
+def fmu3_dir(tmp_path_factory):
+    """Directory holding freshly built FMI 3.0 variants of navgame's FMUs (default capacity)."""
+    from navgame.fmus.builder import build_all
+    out = tmp_path_factory.mktemp("fmus3")
+    build_all(out, fmi_version=3)
+    return out

@@ -26,6 +26,9 @@ def register(sub) -> None:
     run.add_argument("--overwrite", action="store_true", help="replace results already in --out")
     run.add_argument("--max-targets", type=positive_int, default=DEFAULT_MAX_TARGETS)
     run.add_argument("--fmu-dir", default=None, help="use prebuilt FMUs from this directory")
+    run.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                     help="FMI version of the FMUs the fmu engine runs (default 2; 3: the FMI 3.0 "
+                          "variants, built with pythonfmu3)")
     run.add_argument("--no-progress", action="store_true")
     run.add_argument("--set", action="append", default=[], dest="set_values",
                      metavar="COMPONENT.VARIABLE=VALUE",
@@ -48,6 +51,7 @@ def cmd_run(args) -> int:
     name = Path(args.scenario).stem
     out = args.out or str(Path("results") / name)
     options = RunOptions(engine=args.engine, capacity=args.max_targets, fmu_dir=args.fmu_dir,
+                         fmi_version=args.fmi_version,
                          progress=progress_wanted(args),
                          set_values=tuple(args.set_values))
     schema_request = None

@@ -29,14 +29,19 @@ from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE, f
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real,
                        fmi2ValueReference)
 
+from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32
+
 from ..errors import FmuStatusError, InvalidInputError
 
-__all__ = ["VALUE_TYPES", "extract_fmu", "FmuComponent", "InprocessComponent",
+__all__ = ["VALUE_TYPES", "extract_fmu", "FmuComponent", "Fmu3Component", "InprocessComponent",
            "interface_from_fmu", "interface_from_slave", "load_slave_class", "ModelInterface",
            "VariableInfo"]
 
 REAL, INTEGER, BOOLEAN = "Real", "Integer", "Boolean"
 VALUE_TYPES = (REAL, INTEGER, BOOLEAN)
+#: FMI 3.0 variable type -> the FMI 2.0 type the master speaks (navgame's FMI 3.0 variants use
+#: exactly these three: navgame.fmus.fmi3)
+FMI3_TYPES = {"Float64": REAL, "Int32": INTEGER, "Boolean": BOOLEAN}
 
 
 @dataclass(frozen=True)
@@ -72,7 +77,7 @@ def interface_from_fmu(fmu_path: Path) -> tuple[ModelInterface, object]:
         raise InvalidInputError(f"{fmu_path}: not a usable FMU ({exc})") from None
     if md.coSimulation is None:
         raise InvalidInputError(f"{fmu_path}: the FMU does not support co-simulation")
-    variables = {v.name: VariableInfo(v.name, v.valueReference, v.type, v.causality)
+    variables = {v.name: VariableInfo(v.name, v.valueReference, FMI3_TYPES.get(v.type, v.type), v.causality)
                  for v in md.modelVariables}
     return ModelInterface(md.coSimulation.modelIdentifier, variables), md
 
@@ -100,27 +105,33 @@ _LOGGER = fmi2CallbackLoggerTYPE(_log_message)
 
 
 class _TypedArrays:
-    """Preallocated ctypes value-reference and value arrays for one bulk FMI call."""
+    """Preallocated ctypes value-reference and value arrays for one bulk FMI call (FMI 2.0 and
+    3.0 value references are both ``unsigned int``)."""
 
-    CTYPES = {REAL: fmi2Real, INTEGER: fmi2Integer, BOOLEAN: fmi2Boolean}
-
-    def __init__(self, kind: str, vrs: list[int]):
+    def __init__(self, value_type, vrs: list[int]):
         self.n = len(vrs)
         self.vrs = (fmi2ValueReference * self.n)(*vrs)
-        self.values = (self.CTYPES[kind] * self.n)()
+        self.values = (value_type * self.n)()
 
 
 class FmuComponent:
     """One FMU instance driven through fmpy (the ``fmu`` engine)."""
+
+    _SLAVE = FMU2Slave
+    _GETTERS = {REAL: "fmi2GetReal", INTEGER: "fmi2GetInteger", BOOLEAN: "fmi2GetBoolean"}
+    _SETTERS = {REAL: "fmi2SetReal", INTEGER: "fmi2SetInteger", BOOLEAN: "fmi2SetBoolean"}
+    _CTYPES = {REAL: fmi2Real, INTEGER: fmi2Integer, BOOLEAN: fmi2Boolean}
+    #: FMI 3.0's bulk calls take the number of values after the values (arrays); FMI 2.0's do not
+    _COUNTS_VALUES = False
 
     def __init__(self, name: str, fmu_path: Path, unzip_dir: str, model_description):
         self.name = name
         self.time: float | None = None
         self.messages: list[str] = []
         self._md = model_description
-        self._fmu = FMU2Slave(guid=model_description.guid, unzipDirectory=unzip_dir,
-                              modelIdentifier=model_description.coSimulation.modelIdentifier,
-                              instanceName=name)
+        self._fmu = self._SLAVE(guid=model_description.guid, unzipDirectory=unzip_dir,
+                                modelIdentifier=model_description.coSimulation.modelIdentifier,
+                                instanceName=name)
         self._callbacks = self._make_callbacks()
         self._readers: dict[tuple, object] = {}
         self._writers: dict[tuple, object] = {}
@@ -159,20 +170,28 @@ class FmuComponent:
         return callbacks
 
     # -- life cycle ------------------------------------------------------------------------
+    _INSTANTIATE = "fmi2Instantiate"
+
+    def _instantiate(self) -> None:
+        self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+
+    def _enter_initialization_mode(self, start_time: float, stop_time: float) -> None:
+        self._call("setupExperiment", None, start_time, stop_time)
+        self._call("enterInitializationMode")
+
     def initialize(self, start_time: float, stop_time: float, values: list[tuple[VariableInfo, object]]):
         """Instantiate, set parameters and initial inputs, and leave initialisation mode."""
         self.time = start_time
         try:
-            self._fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
+            self._instantiate()
         except Exception as exc:
-            raise FmuStatusError(self.name, "fmi2Instantiate", None, start_time,
+            raise FmuStatusError(self.name, self._INSTANTIATE, None, start_time,
                                  self.messages[-1] if self.messages else str(exc)) from None
         self._instantiated = True
-        # pythonfmu 0.7 appends the FMU's resources folder to sys.path on every instantiation
-        # (measured: 1,000 entries after 1,000 instances); keep one of each.
+        # pythonfmu 0.7 (and pythonfmu3) append the FMU's resources folder to sys.path on every
+        # instantiation (measured: 1,000 entries after 1,000 instances); keep one of each.
         sys.path[:] = list(dict.fromkeys(sys.path))
-        self._call("setupExperiment", None, start_time, stop_time)
-        self._call("enterInitializationMode")
+        self._enter_initialization_mode(start_time, stop_time)
         for kind in VALUE_TYPES:
             items = [(v.value_reference, value) for v, value in values if v.type == kind]
             if items:
@@ -181,9 +200,6 @@ class FmuComponent:
         self._call("exitInitializationMode")
 
     # -- the per-step calls: raw ctypes functions, status checked here --------------------
-    _GETTERS = {REAL: "fmi2GetReal", INTEGER: "fmi2GetInteger", BOOLEAN: "fmi2GetBoolean"}
-    _SETTERS = {REAL: "fmi2SetReal", INTEGER: "fmi2SetInteger", BOOLEAN: "fmi2SetBoolean"}
-
     def _raw(self, function: str):
         """The FMU's C function (fmpy has set its argtypes/restype when loading the library).
 
@@ -215,30 +231,34 @@ class FmuComponent:
         self._step(time, step)
 
     # -- prepared calls for the master's step loop: no lookups, no allocation per call -----
+    def _bulk_call(self, function_names: dict, kind: str, vrs):
+        """The raw bulk function for ``kind``, its name, its argument tuple and value array."""
+        arrays = _TypedArrays(self._CTYPES[kind], list(vrs))
+        args = (self._fmu.component, arrays.vrs, arrays.n, arrays.values)
+        if self._COUNTS_VALUES:
+            args += (arrays.n,)
+        return self._raw(function_names[kind]), function_names[kind], args, arrays.values
+
     def reader(self, kind: str, vrs) -> "callable":
-        """``read()`` -> the current values of ``vrs`` (one bulk ``fmi2Get*``)."""
-        function, name = self._raw(self._GETTERS[kind]), self._GETTERS[kind]
-        arrays = _TypedArrays(kind, list(vrs))
-        handle, vr_array, n, values = self._fmu.component, arrays.vrs, arrays.n, arrays.values
+        """``read()`` -> the current values of ``vrs`` (one bulk ``fmi2Get*``/``fmi3Get*``)."""
+        function, name, args, values = self._bulk_call(self._GETTERS, kind, vrs)
         check = self._check
 
         def read():
-            status = function(handle, vr_array, n, values)
+            status = function(*args)
             if status > 1:
                 check(name, status)
             return values[:]
         return read
 
     def writer(self, kind: str, vrs) -> "callable":
-        """``write(values)``: one bulk ``fmi2Set*`` of ``vrs``."""
-        function, name = self._raw(self._SETTERS[kind]), self._SETTERS[kind]
-        arrays = _TypedArrays(kind, list(vrs))
-        handle, vr_array, n, values = self._fmu.component, arrays.vrs, arrays.n, arrays.values
+        """``write(values)``: one bulk ``fmi2Set*``/``fmi3Set*`` of ``vrs``."""
+        function, name, args, values = self._bulk_call(self._SETTERS, kind, vrs)
         check = self._check
 
         def write(new_values):
             values[:] = new_values
-            status = function(handle, vr_array, n, values)
+            status = function(*args)
             if status > 1:
                 check(name, status)
         return write
@@ -269,6 +289,54 @@ class FmuComponent:
             self._fmu.freeInstance()
         except Exception:
             pass
+
+
+def _log_message3(component: "Fmu3Component"):
+    """An FMI 3.0 logger for one component (FMI 3.0 passes a plain message, no printf format,
+    so one callback per instance is safe: fmpy's logger proxy is FMI 2.0's)."""
+    messages = component.messages
+
+    def log(env, status, category, message):
+        messages.append(message.decode("utf-8", "replace") if message else "")
+    return log
+
+
+class Fmu3Component(FmuComponent):
+    """One FMI 3.0 FMU instance driven through fmpy's ``FMU3Slave`` (the ``fmu`` engine with
+    ``--fmi-version 3``): the same prepared bulk calls, FMI 3.0's functions and types."""
+
+    _SLAVE = FMU3Slave
+    _GETTERS = {REAL: "fmi3GetFloat64", INTEGER: "fmi3GetInt32", BOOLEAN: "fmi3GetBoolean"}
+    _SETTERS = {REAL: "fmi3SetFloat64", INTEGER: "fmi3SetInt32", BOOLEAN: "fmi3SetBoolean"}
+    _CTYPES = {REAL: fmi3Float64, INTEGER: fmi3Int32, BOOLEAN: fmi3Boolean}
+    _COUNTS_VALUES = True
+
+    def _make_callbacks(self):
+        """FMI 3.0 has no callback structure: the logger is given at instantiation."""
+        return None
+
+    _INSTANTIATE = "fmi3InstantiateCoSimulation"
+
+    def _instantiate(self) -> None:
+        self._fmu.instantiate(loggingOn=True, logMessage=_log_message3(self))
+
+    def _enter_initialization_mode(self, start_time: float, stop_time: float) -> None:
+        self._call("enterInitializationMode", None, start_time, stop_time)
+
+    def stepper(self) -> "callable":
+        """``step(time, size)``: ``fmi3DoStep`` with the status checked (no event handling:
+        navgame's FMUs have no events, and a requested termination is an error here)."""
+        function, handle, check = self._raw("fmi3DoStep"), self._fmu.component, self._check
+        event, terminate, early = fmi3Boolean(), fmi3Boolean(), fmi3Boolean()
+        reached = fmi3Float64()
+        refs = (ctypes.byref(event), ctypes.byref(terminate), ctypes.byref(early), ctypes.byref(reached))
+
+        def step(time, size):
+            self.time = time
+            status = function(handle, time, size, True, *refs)
+            if status > 1:
+                check("fmi3DoStep", status)
+        return step
 
 
 class InprocessComponent:

@@ -14,8 +14,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from ..errors import InvalidInputError
-from .components import (FmuComponent, InprocessComponent, ModelInterface, extract_fmu, interface_from_fmu,
-                         interface_from_slave, load_slave_class)
+from .components import (FmuComponent, Fmu3Component, InprocessComponent, ModelInterface, extract_fmu,
+                         interface_from_fmu, interface_from_slave, load_slave_class)
 from .master import JacobiMaster
 from .recording import Recording
 from .structure import SystemDescription
@@ -67,7 +67,8 @@ def created_components(system: SystemDescription, engine: str, fmu_paths: dict[s
                 loaded[model] = (interface, md, unzip_dir)
             for spec in system.components:
                 interface, md, unzip_dir = loaded[spec.model]
-                components[spec.name] = FmuComponent(spec.name, fmu_paths[spec.model], unzip_dir, md)
+                kind = Fmu3Component if md.fmiVersion.startswith("3") else FmuComponent
+                components[spec.name] = kind(spec.name, fmu_paths[spec.model], unzip_dir, md)
                 interfaces[spec.name] = interface
         else:
             classes = {model: inprocess_slave_class(model, capacity) for model in system.models()}

@@ -20,6 +20,7 @@ from navgame.fmus.builder import DEFAULT_MAX_TARGETS
 
 from ..cosim.fmu_cache import ensure_fmus
 from ..cosim.recording import Recording
+from ..errors import InvalidInputError
 from ..files import prepare_output_dir
 from ..scenario.model import Scenario
 from ..scenario.wiring import system_from_scenario
@@ -39,6 +40,8 @@ class RunOptions:
     engine: str = "fmu"
     capacity: int = DEFAULT_MAX_TARGETS
     fmu_dir: str | None = None
+    #: FMI version of the FMUs the fmu engine runs (2 or 3; FMI 3.0 on the fmu engine only)
+    fmi_version: int = 2
     progress: bool = True
     figure: bool = True
     #: ``COMPONENT.VARIABLE=VALUE`` texts of ``navgame run --set``
@@ -72,7 +75,12 @@ def simulate(scenario: Scenario, options: RunOptions, label: str = "run", should
     the components are loaded ends the loop cleanly."""
     system = set_start_values(system_from_scenario(scenario, capacity=options.capacity),
                               options.set_values, options.capacity)
-    fmu_paths = ensure_fmus(options.capacity, options.fmu_dir) if options.engine in FMU_ENGINES else None
+    if options.fmi_version != 2 and options.engine != "fmu":
+        raise InvalidInputError(f"--fmi-version {options.fmi_version}: FMI 3.0 FMUs run on --engine fmu "
+                                f"only (--engine {options.engine} runs "
+                                f"{'the slave classes without FMI' if options.engine == 'inprocess' else 'FMI 2.0 FMUs'})")
+    fmu_paths = (ensure_fmus(options.capacity, options.fmu_dir, options.fmi_version)
+                 if options.engine in FMU_ENGINES else None)
     progress, close = _progress(system.n_steps, options.progress, label)
     start = time.perf_counter()
     try:

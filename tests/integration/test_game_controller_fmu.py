@@ -10,7 +10,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from navgame.fmus.builder import FMU_SPECS, build_fmu
-from navgame.orchestration.cosim.components import FmuComponent, extract_fmu, interface_from_fmu
+from navgame.orchestration.cosim.components import FmuComponent, Fmu3Component, extract_fmu, interface_from_fmu
 from navgame.orchestration.errors import FmuStatusError
 from navgame.fmus.game_controller_slave import GameControllerSlave
 from navgame.models.kinematics import range_bearing, velocity
@@ -167,17 +167,21 @@ def test_non_finite_input_is_an_fmi_error_not_a_crash(fmu):
     fmi.freeInstance()
 
 
-def test_a_getter_or_setter_of_the_wrong_type_is_refused_naming_the_variable(fmu_dir):
-    """Through fmpy on the built FMU (issue 18): fmi2SetReal on the Integer input
-    ``track[1].status`` is refused with a log message naming the variable, its type and the
-    function to use, and the instance still answers typed calls afterwards. The status is
-    fmi2Fatal, not the fmi2Error FMI 2.0 has for a refused call: pythonfmu 0.7's C++ layer
-    turns every Python exception from a getter or setter into fmi2Fatal (PySlaveInstance.cpp,
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_a_getter_or_setter_of_the_wrong_type_is_refused_naming_the_variable(request, fmi_version):
+    """Through fmpy on the built FMU (issue 18), FMI 2.0 and its FMI 3.0 variant:
+    fmi2SetReal (fmi3SetFloat64) on the Integer input ``track[1].status`` is refused with a log
+    message naming the variable, its type and the function to use, and the instance still
+    answers typed calls afterwards. The status is fmi2Fatal (fmi3Fatal), not the error status
+    FMI has for a refused call: pythonfmu 0.7's C++ layer, and pythonfmu3 0.3.4's, turn every
+    Python exception from a getter or setter into Fatal (PySlaveInstance.cpp,
     ``handle_py_exception``)."""
-    path = fmu_dir / "GameController.fmu"
+    path = request.getfixturevalue("fmu_dir" if fmi_version == 2 else "fmu3_dir") / "GameController.fmu"
     interface, md = interface_from_fmu(path)
-    fmu = FmuComponent("controller", path, extract_fmu(path), md)
+    component = FmuComponent if fmi_version == 2 else Fmu3Component
+    fmu = component(f"controller{fmi_version}", path, extract_fmu(path), md)
     fmu.initialize(0.0, 60.0, [])
+    assert interface.variables["track[1].status"].type == "Integer"
     status = interface.variables["track[1].status"].value_reference
     for call in (lambda: fmu.set_values("Real", (status,), [2.0]),
                  lambda: fmu.get_values("Real", (status,))):
@@ -186,7 +190,8 @@ def test_a_getter_or_setter_of_the_wrong_type_is_refused_naming_the_variable(fmu
             call()
         assert info.value.status == 4
         logged = " ".join(fmu.messages[before:])
-        assert "track[1].status" in logged and "is an Integer variable; use fmi2" in logged, logged
+        assert "track[1].status" in logged, logged
+        assert f"is an Integer variable; use fmi{fmi_version}" in logged, logged
     fmu.set_values("Integer", (status,), [0])
     assert fmu.get_values("Integer", (status,)) == [0]
     fmu.do_step(0.0, 1.0)
