@@ -25,7 +25,8 @@ The base class also
   type). The status is the one pythonfmu 0.7 gives any exception out of a getter or setter,
   ``fmi2Fatal`` (its C++ layer, ``handle_py_exception``), not FMI's ``fmi2Error``; the instance
   does stay usable. A host that sets Integer or Boolean inputs through ``fmi2SetReal``
-  (cofmupy 1.0 does) gets that refusal instead of a silent conversion,
+  (cofmupy 1.0 does) gets that refusal instead of a silent conversion, unless the FMU is built
+  with ``--lenient-real-access`` (:attr:`NavgameSlave.lenient_real_access`),
 * turns any failure in initialisation or stepping into a logged message and an FMI error
   status instead of an exception escaping into the host, refuses non-finite inputs and
   communication points, and refuses a step whose Real outputs would not be finite (the last
@@ -141,6 +142,10 @@ class NavgameSlave(Fmi2Slave):
     outputs_calculated_at_initialization: bool = True
     #: written by pythonfmu (which reads the class attribute first)
     default_experiment = DEFAULT_EXPERIMENT
+    #: Also accept ``fmi2GetReal``/``fmi2SetReal`` (FMI 3.0: ``Float64``) on Integer and Boolean
+    #: variables, converting exactly: not FMI-conformant, for hosts that use the Real functions
+    #: for every port (cofmupy 1.0). Off by default; ``navgame build-fmus --lenient-real-access``.
+    lenient_real_access: bool = False
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -240,10 +245,11 @@ class NavgameSlave(Fmi2Slave):
             return
         setting = function.startswith("set")
         function = self.fmi_function_names[kind][setting]
+        lenient = kind is Real and self.lenient_real_access
         for vr in vrs:
             if not 0 <= vr < len(self._values):
                 raise FmuInputError(f"{function}: value reference {vr} is not a variable of this FMU")
-            if vr not in self._vrs_of_type[kind]:
+            if vr not in self._vrs_of_type[kind] and not lenient:
                 actual = next(k for k, refs in self._vrs_of_type.items() if vr in refs)
                 right = self.fmi_function_names[actual][setting]
                 raise FmuInputError(f"{function}: {self.vars[vr].name} (value reference {vr}) is "
@@ -260,8 +266,29 @@ class NavgameSlave(Fmi2Slave):
     def set_real(self, vrs, values):
         self._check_references(vrs, Real, "set_real")
         store = self._values
+        if self.lenient_real_access and not self._vrs_of_type[Real].issuperset(vrs):
+            return self._set_discrete_through_real(vrs, values)
         for vr, value in zip(vrs, values):
             store[vr] = value
+
+    def _set_discrete_through_real(self, vrs, values) -> None:
+        """``lenient_real_access``: a Real value for an Integer variable must be a whole number,
+        for a Boolean one 0 or 1; it is stored as that type (checked before anything is set)."""
+        converted = []
+        for vr, value in zip(vrs, values):
+            if vr in self._vrs_of_type[Integer]:
+                if not float(value).is_integer():
+                    raise FmuInputError(f"{self.fmi_function_names[Real][1]}: {self.vars[vr].name} is an "
+                                        f"Integer variable; {value!r} is not a whole number")
+                value = int(value)
+            elif vr in self._vrs_of_type[Boolean]:
+                if value not in (0.0, 1.0):
+                    raise FmuInputError(f"{self.fmi_function_names[Real][1]}: {self.vars[vr].name} is a "
+                                        f"Boolean variable; {value!r} is neither 0 nor 1")
+                value = bool(value)
+            converted.append((vr, value))
+        for vr, value in converted:
+            self._values[vr] = value
 
     @fmi_entry_point
     def get_integer(self, vrs):

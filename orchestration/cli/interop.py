@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import EXIT_OK
+from ..errors import EXIT_OK, InvalidInputError
 from ..signals import POLICY
 from .options import add_control_options, control_overrides, positive_float, positive_int
 
@@ -28,6 +28,9 @@ def register(subparsers) -> None:
     add_control_options(export)
     export.add_argument("--max-targets", type=positive_int, default=DEFAULT_MAX_TARGETS)
     export.add_argument("--fmu-dir", default=None, help="export prebuilt FMUs from this directory")
+    export.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                        help="FMI version of the exported FMUs (default 2; 3: the FMI 3.0 variants, "
+                             "ssp only)")
     export.add_argument("--overwrite", action="store_true", help="replace files already in --out")
     export.set_defaults(handler=cmd_export)
 
@@ -56,7 +59,10 @@ def cmd_export(args) -> int:
     scenario = apply_overrides(load_scenario(args.scenario), **control_overrides(args))
     system = system_from_scenario(scenario, capacity=args.max_targets)
     name = Path(args.scenario).stem
-    fmu_paths = ensure_fmus(args.max_targets, args.fmu_dir)
+    if args.format == "osp" and args.fmi_version != 2:
+        raise InvalidInputError(f"--fmi-version {args.fmi_version}: the OSP export is of FMI 2.0 FMUs "
+                                f"(libcosim runs those); export FMI 3.0 FMUs as ssp")
+    fmu_paths = ensure_fmus(args.max_targets, args.fmu_dir, args.fmi_version)
     if args.format == "osp":
         prepare_output_dir(args.out, args.overwrite, exported_files(system, fmu_paths), what="an export")
         with POLICY.phase("writing", "defer", cut=True):

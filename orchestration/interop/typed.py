@@ -16,6 +16,7 @@ from xml.etree.ElementTree import Element, ElementTree, indent
 
 from fmpy import read_model_description
 
+from ..cosim.components import FMI3_TYPES
 from ..cosim.structure import SystemDescription
 from ..errors import InvalidInputError
 
@@ -75,6 +76,9 @@ def typed_system(system: SystemDescription, fmu_paths: dict[str, Path]) -> Typed
             descriptions[model] = read_model_description(str(fmu_paths[model]), validate=True)
         except Exception as exc:  # fmpy raises several kinds for foreign or broken archives
             raise InvalidInputError(f"{fmu_paths[model]}: not a usable FMU ({exc})") from None
+        for var in descriptions[model].modelVariables:
+            # an FMI 3.0 variant's Float64/Int32 are the SSP 1.0 (SSC/SSV) types Real/Integer
+            var.type = FMI3_TYPES.get(var.type, var.type)
     typed = TypedSystem(system, dict(fmu_paths), descriptions)
     for spec in system.components:
         for var, _ in typed.start_values(spec.name):

@@ -12,6 +12,7 @@ import json
 import subprocess
 import sys
 import zipfile
+from xml.etree import ElementTree
 from pathlib import Path
 
 import pytest
@@ -28,6 +29,7 @@ ROOT = Path(__file__).resolve().parents[2]
 DEMO = ROOT / "scenarios" / "demo_two_ships.toml"
 TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"
 MODELS = [spec.model_identifier for spec in FMU_SPECS]
+SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 
 
 def navgame(*args):
@@ -152,3 +154,71 @@ def test_the_fmu_state_is_saved_restored_and_serialised_through_fmi3(fmu3_dir):
     fmu.doStep(40.0, 1.0)        # the instance goes on after the refusal
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_the_fmi3_variants_export_as_ssp_and_osp_refuses_them(tmp_path, fmu3_dir):
+    """SSP 1.0 types a connector Real/Integer/Boolean: an FMI 3.0 Float64/Int32 is written as
+    Real/Integer (the cofmupy host test runs such an .ssp). The OSP export is for libcosim's FMI
+    2.0 and refuses FMI 3.0."""
+    proc = navgame("export", "ssp", TABLE1, "--fmi-version", 3, "--fmu-dir", fmu3_dir, "--out", tmp_path / "ssp")
+    assert proc.returncode == 0, proc.stderr
+    with zipfile.ZipFile(tmp_path / "ssp" / "lisowski2023_table1.ssp") as archive:
+        ssd = archive.read("SystemStructure.ssd").decode()
+        assert read_model_description(archive.open("resources/ShipDynamics.fmu")).fmiVersion == "3.0"
+    assert "Float64" not in ssd and "Int32" not in ssd
+    root = ElementTree.fromstring(ssd)
+    types = {(component.get("name"), connector.get("name")): connector[0].tag.split("}")[1]
+             for component in root.iter(f"{{{SSD_NS}}}Component")
+             for connector in component.iter(f"{{{SSD_NS}}}Connector")}
+    assert types[("tracker", "track[1].status")] == "Integer" and types[("own", "north")] == "Real"
+    proc = navgame("export", "osp", TABLE1, "--fmi-version", 3, "--fmu-dir", fmu3_dir, "--out", tmp_path / "osp")
+    assert proc.returncode == 2 and "OSP export is of FMI 2.0 FMUs" in proc.stderr
+    assert not (tmp_path / "osp").exists()
+
+
+REFUSED_INITIALISATION = """
+import sys
+from fmpy import extract, read_model_description
+from fmpy.fmi3 import FMU3Slave
+path = sys.argv[1]
+md = read_model_description(path)
+vr = {v.name: v.valueReference for v in md.modelVariables}
+messages = []
+fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="ShipDynamics",
+                instanceName="bad%s%n")
+fmu.instantiate(loggingOn=True, logMessage=lambda env, status, category, message: messages.append(message))
+fmu.enterInitializationMode()
+fmu.setFloat64([vr["speed"]], [-5.0])
+for call in (fmu.exitInitializationMode, lambda: fmu.doStep(0.0, 1.0)):
+    try:
+        call()
+        print("accepted")
+    except Exception as exc:
+        print("refused", exc)
+print(b" | ".join(messages).decode().replace(chr(10), " "))
+fmu.terminate()
+fmu.freeInstance()
+again = FMU3Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="ShipDynamics", instanceName="ok")
+again.instantiate()
+again.enterInitializationMode()
+again.exitInitializationMode()
+again.doStep(0.0, 1.0)
+print("north", again.getFloat64([vr["north"]])[0])
+again.terminate()
+again.freeInstance()
+"""
+
+
+def test_a_refused_initialisation_is_logged_and_the_host_survives_freeing_it(fmu3_dir):
+    """In a subprocess (a crash would be the failure): invalid parameters make
+    fmi3ExitInitializationMode fail, the message (instance name with printf directives, kept
+    as they are: FMI 3.0's logger is no format) names the parameter, doStep is refused, the
+    instance frees safely, and a new instance of the FMU runs."""
+    done = subprocess.run([sys.executable, "-c", REFUSED_INITIALISATION, str(fmu3_dir / "ShipDynamics.fmu")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    lines = done.stdout.splitlines()
+    assert lines[0].startswith("refused") and "fmi3ExitInitializationMode" in lines[0]
+    assert lines[1].startswith("refused") and "fmi3DoStep" in lines[1]
+    assert "bad%s%n: invalid parameters: parameter speed = -5.0 must be >= 0" in lines[2]
+    assert lines[3] == "north 6.173333333333334"
