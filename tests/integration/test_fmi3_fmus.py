@@ -199,9 +199,18 @@ print(b" | ".join(messages).decode().replace(chr(10), " "))
 fmu.terminate()
 fmu.freeInstance()
 again = FMU3Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="ShipDynamics", instanceName="ok")
-again.instantiate()
+again.instantiate(loggingOn=True, logMessage=lambda env, status, category, message: None)
 again.enterInitializationMode()
 again.exitInitializationMode()
+refused = 0
+for ref in (4294967295, 99999):          # no variable (2^32 - 1 arrives in Python as -1)
+    for call in (lambda: again.getFloat64([ref]), lambda: again.setFloat64([ref], [1.0]),
+                 lambda: again.getInt32([ref]), lambda: again.getBoolean([ref])):
+        try:
+            call()
+        except Exception:
+            refused += 1
+print("refused references", refused)
 again.doStep(0.0, 1.0)
 print("north", again.getFloat64([vr["north"]])[0])
 again.terminate()
@@ -213,7 +222,8 @@ def test_a_refused_initialisation_is_logged_and_the_host_survives_freeing_it(fmu
     """In a subprocess (a crash would be the failure): invalid parameters make
     fmi3ExitInitializationMode fail, the message (instance name with printf directives, kept
     as they are: FMI 3.0's logger is no format) names the parameter, doStep is refused, the
-    instance frees safely, and a new instance of the FMU runs."""
+    instance frees safely, and a new instance of the FMU refuses value references that name no
+    variable and still runs."""
     done = subprocess.run([sys.executable, "-c", REFUSED_INITIALISATION, str(fmu3_dir / "ShipDynamics.fmu")],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
@@ -221,4 +231,5 @@ def test_a_refused_initialisation_is_logged_and_the_host_survives_freeing_it(fmu
     assert lines[0].startswith("refused") and "fmi3ExitInitializationMode" in lines[0]
     assert lines[1].startswith("refused") and "fmi3DoStep" in lines[1]
     assert "bad%s%n: invalid parameters: parameter speed = -5.0 must be >= 0" in lines[2]
-    assert lines[3] == "north 6.173333333333334"
+    assert lines[3] == "refused references 8"
+    assert lines[4] == "north 6.173333333333334"
