@@ -77,6 +77,8 @@ DEFAULT_DISPLAY_UNIT = {"m": "nmi", "rad": "deg", "m/s": "kn", "rad/s": "deg/s",
 DEFAULT_EXPERIMENT = DefaultExperiment(start_time=0.0, stop_time=5400.0, step_size=1.0)
 
 _TYPE_NAMES = {Real: "Real", Integer: "Integer", Boolean: "Boolean"}
+#: the range of fmi2Integer / fmi3Int32
+INT32_MIN, INT32_MAX = -2**31, 2**31 - 1
 #: variable type -> (getter, setter) of FMI 2.0, for messages (an FMI 3.0 shell gives its own)
 FMI2_FUNCTION_NAMES = {Real: ("fmi2GetReal", "fmi2SetReal"), Integer: ("fmi2GetInteger", "fmi2SetInteger"),
                        Boolean: ("fmi2GetBoolean", "fmi2SetBoolean")}
@@ -272,14 +274,16 @@ class NavgameSlave(Fmi2Slave):
             store[vr] = value
 
     def _set_discrete_through_real(self, vrs, values) -> None:
-        """``lenient_real_access``: a Real value for an Integer variable must be a whole number,
-        for a Boolean one 0 or 1; it is stored as that type (checked before anything is set)."""
+        """``lenient_real_access``: a Real value for an Integer variable must be a whole number
+        that an ``fmi2Integer``/``fmi3Int32`` holds (32 bits), for a Boolean one 0 or 1; it is
+        stored as that type (checked before anything is set)."""
         converted = []
         for vr, value in zip(vrs, values):
             if vr in self._vrs_of_type[Integer]:
-                if not float(value).is_integer():
+                if not (float(value).is_integer() and INT32_MIN <= value <= INT32_MAX):
                     raise FmuInputError(f"{self.fmi_function_names[Real][1]}: {self.vars[vr].name} is an "
-                                        f"Integer variable; {value!r} is not a whole number")
+                                        f"Integer variable; {value!r} is not a whole number in "
+                                        f"{INT32_MIN} ... {INT32_MAX}")
                 value = int(value)
             elif vr in self._vrs_of_type[Boolean]:
                 if value not in (0.0, 1.0):

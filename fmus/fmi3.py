@@ -67,6 +67,7 @@ class Fmi3Shell(Fmi3Slave):
         #: the independent variable ``time`` FMI 3.0 requires (§2.4.7.4), after the model's variables
         self.time_vr = len(self.model.vars)
         self.time = 0.0
+        self._stepped = False
 
     # -- messages -----------------------------------------------------------------------------
     def log_from_model(self, msg: str, status, category: str | None = None) -> None:
@@ -80,7 +81,15 @@ class Fmi3Shell(Fmi3Slave):
             return [time if vr == time_vr else model.get_real([vr])[0] for vr in vrs]
         return self.model.get_real(vrs)
 
+    def _check_count(self, function: str, vrs, values) -> None:
+        """FMI 3.0 passes ``nValues`` apart from ``nValueReferences``; navgame has no arrays, so
+        they must be equal (pythonfmu3 builds ``values`` with ``nValues`` items)."""
+        if len(values) != len(vrs):
+            self._refuse(f"{function}: {len(vrs)} value references but {len(values)} values "
+                         f"(this FMU has no array variables)")
+
     def set_float64(self, vrs, values):
+        self._check_count("fmi3SetFloat64", vrs, values)
         if self.time_vr in vrs:
             self._refuse(f"fmi3SetFloat64: time (value reference {self.time_vr}) is the independent "
                          f"variable; it cannot be set")
@@ -90,12 +99,14 @@ class Fmi3Shell(Fmi3Slave):
         return self.model.get_integer(vrs)
 
     def set_int32(self, vrs, values):
+        self._check_count("fmi3SetInt32", vrs, values)
         self.model.set_integer(vrs, values)
 
     def get_boolean(self, vrs):
         return self.model.get_boolean(vrs)
 
     def set_boolean(self, vrs, values):
+        self._check_count("fmi3SetBoolean", vrs, values)
         self.model.set_boolean(vrs, values)
 
     def _refuse(self, message: str):
@@ -136,6 +147,13 @@ class Fmi3Shell(Fmi3Slave):
         self.model.exit_initialization_mode()
 
     def do_step(self, current_time: float, step_size: float) -> Fmi3StepResult:
+        if not self._stepped and current_time != self.time:
+            # pythonfmu3 0.3.4 does not pass fmi3EnterInitializationMode's startTime (module
+            # docstring): say so where it shows, once
+            self.log(f"{self.instance_name}: the first step starts at t={current_time:g} s, but the "
+                     f"start time did not reach this FMU (pythonfmu3 does not pass it on): it initialised "
+                     f"at t={self.time:g} s, and 'time' read {self.time:g} s until now", Fmi3Status.warning)
+        self._stepped = True
         if not self.model.do_step(current_time, step_size):
             return _STEP_REFUSED
         self.time = current_time + step_size
@@ -146,13 +164,19 @@ class Fmi3Shell(Fmi3Slave):
 
     # -- state ----------------------------------------------------------------------------------
     def _get_fmu_state(self):
-        return {"model": self.model._get_fmu_state(), "time": self.time}
+        return {"fmi3_shell": True, "model": self.model._get_fmu_state(), "time": self.time,
+                "stepped": self._stepped}
 
     def _set_fmu_state(self, state):
-        if not (isinstance(state, dict) and set(state) == {"model", "time"}):
-            state = {"model": state, "time": None}   # the model refuses it, naming why
+        if getattr(state, "reason", None) is not None:      # unreadable bytes: the model names why
+            self.model._set_fmu_state(state)
+        if not (isinstance(state, dict) and state.get("fmi3_shell") is True
+                and isinstance(state.get("time"), float)):
+            self._refuse("fmi3SetFMUState: not a state of this FMI 3.0 FMU (a state of its FMI 2.0 "
+                         "variant is not one)")
         self.model._set_fmu_state(state["model"])
         self.time = state["time"]
+        self._stepped = state["stepped"]
 
     _fmu_state_to_bytes = staticmethod(NavgameSlave._fmu_state_to_bytes)
     _fmu_state_from_bytes = staticmethod(NavgameSlave._fmu_state_from_bytes)

@@ -324,8 +324,8 @@ class Fmu3Component(FmuComponent):
         self._call("enterInitializationMode", None, start_time, stop_time)
 
     def stepper(self) -> "callable":
-        """``step(time, size)``: ``fmi3DoStep`` with the status checked (no event handling:
-        navgame's FMUs have no events, and a requested termination is an error here)."""
+        """``step(time, size)``: ``fmi3DoStep`` with the status checked (no event handling and
+        no early return: navgame's FMUs have neither, and never request termination)."""
         function, handle, check = self._raw("fmi3DoStep"), self._fmu.component, self._check
         event, terminate, early = fmi3Boolean(), fmi3Boolean(), fmi3Boolean()
         reached = fmi3Float64()

@@ -62,7 +62,7 @@ def ensure_fmus(capacity: int, fmu_dir: str | Path | None = None, fmi_version: i
             declared = fmi_version_of(path)
             if declared.split(".")[0] != str(fmi_version):
                 raise InvalidInputError(f"--fmu-dir {fmu_dir}: {path.name} is an FMI {declared} FMU, "
-                                        f"not FMI {fmi_version}.0 (--fmi-version {fmi_version})")
+                                        f"not FMI {fmi_version}.0")
         return paths
     directory = cache_root() / source_fingerprint(capacity, fmi_version)
     paths = {spec.model_identifier: directory / f"{spec.model_identifier}.fmu" for spec in FMU_SPECS}

@@ -7,7 +7,8 @@ The package is a zip archive with
   inline ``ParameterBinding`` holding its start values (parameters and initial inputs, SSV 1.0
   ``ParameterSet``, variable names as in the FMU), the connections, the units, and the default
   experiment (start and stop time, and libcosim's ``osp:FixedStepAlgorithm`` annotation with
-  the base step);
+  the base step), and OMSimulator's vendor annotation on the system (its fixed-step master
+  and step: OMSimulator loads no SSP system without it);
 * ``resources/<Model>.fmu``: the FMUs, unchanged.
 
 libcosim (``CosimExecution.from_ssp_file``) runs the package as it is. What fmpy 0.3's
@@ -49,20 +50,27 @@ from .typed import TypedSystem, typed_system, value_text, xml_bytes
 #: to, so a host that applies one named set to the whole system (ecos: ``init(parameter_set=
 #: "start values")``) applies all of them; per-component names left every ship at the origin there.
 PARAMETER_SET_NAME = "start values"
+#: the model of the components that carry timed events (:func:`with_schedules`)
+SCHEDULE_MODEL = "Schedule"
 
-__all__ = ["BASE_UNIT_KEYS", "FMU_MIME_TYPE", "OSP_ANNOTATIONS", "PARAMETER_SET_NAME", "SSC", "SSD",
-           "SSV", "export_ssp", "fmpy_parameter_set", "prefix_free_names", "ssd_xml", "ssp_bytes",
-           "with_schedules", "write_ssp"]
+__all__ = ["BASE_UNIT_KEYS", "FMU_MIME_TYPE", "OMS_ANNOTATIONS", "OSP_ANNOTATIONS", "PARAMETER_SET_NAME",
+           "SCHEDULE_MODEL", "SSC", "SSD", "SSV", "export_ssp", "fmpy_parameter_set", "prefix_free_names",
+           "ssd_xml", "ssp_bytes", "with_schedules", "write_ssp"]
 
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 #: libcosim reads the base step of its fixedStep algorithm from this annotation.
 OSP_ANNOTATIONS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+#: OMSimulator decides a system's type only from its own vendor annotation on the root system
+#: (``Model::getSystemType``): without it, it refuses a standard SSP 1.0 system ("[NewSystem]
+#: internal error"). The annotation names its fixed-step master and the step.
+OMS_ANNOTATIONS = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
 FMU_MIME_TYPE = "application/x-fmu-sharedlibrary"
 BASE_UNIT_KEYS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 # the conventional prefixes: some SSP readers (libcosim's) match ``ssd:...`` literally
-for _prefix, _uri in (("ssc", SSC), ("ssd", SSD), ("ssv", SSV), ("osp", OSP_ANNOTATIONS)):
+for _prefix, _uri in (("ssc", SSC), ("ssd", SSD), ("ssv", SSV), ("osp", OSP_ANNOTATIONS),
+                     ("oms", OMS_ANNOTATIONS)):
     register_namespace(_prefix, _uri)
 
 
@@ -164,7 +172,10 @@ def ssd_xml(typed: TypedSystem, names: dict[str, str], system_name: str) -> byte
             for name in variables:
                 var = typed.variable(spec.name, name)
                 connector = SubElement(connectors, f"{{{SSD}}}Connector", name=name, kind=var.causality)
-                attrs = {"unit": var.unit} if var.type == "Real" and var.unit else {}
+                # a Schedule's value has the unit of the input it feeds (rad, m/s), not its FMU's
+                # placeholder "1": OMSimulator refuses a connection "1" -> rad as a unit mismatch
+                declared = var.unit if spec.model != SCHEDULE_MODEL else None
+                attrs = {"unit": declared} if var.type == "Real" and declared else {}
                 SubElement(connector, f"{{{SSC}}}{var.type}", attrs)
         _parameter_binding(comp, typed, spec.name, PARAMETER_SET_NAME)
     connections = SubElement(sys_el, f"{{{SSD}}}Connections")
@@ -172,6 +183,12 @@ def ssd_xml(typed: TypedSystem, names: dict[str, str], system_name: str) -> byte
         SubElement(connections, f"{{{SSD}}}Connection", startElement=names[con.source],
                    startConnector=con.source_variable, endElement=names[con.target],
                    endConnector=con.target_variable)
+    vendor = SubElement(SubElement(sys_el, f"{{{SSD}}}Annotations"), f"{{{SSC}}}Annotation",
+                        type="org.openmodelica")
+    information = SubElement(SubElement(vendor, f"{{{OMS_ANNOTATIONS}}}Annotations"),
+                             f"{{{OMS_ANNOTATIONS}}}SimulationInformation")
+    SubElement(information, f"{{{OMS_ANNOTATIONS}}}FixedStepMaster", description="oms-ma",
+               stepSize=repr(float(system.step)), relativeTolerance="0.0001")
     _units_element(root, typed)
     experiment = SubElement(root, f"{{{SSD}}}DefaultExperiment", startTime=repr(float(system.start_time)),
                             stopTime=repr(float(system.stop_time)))
@@ -214,7 +231,7 @@ def with_schedules(system: SystemDescription, fmu_paths: dict[str, Path]) -> Sys
         for k, event in enumerate(events, start=1):
             start[f"event[{k}].time"] = float(event.time)
             start[f"event[{k}].value"] = float(event.value)
-        components.append(ComponentSpec(name, "Schedule", start))
+        components.append(ComponentSpec(name, SCHEDULE_MODEL, start))
         connections.append(Connection(name, "value", component, variable))
     return replace(system, components=tuple(components), connections=tuple(connections), events=())
 

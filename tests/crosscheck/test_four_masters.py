@@ -20,6 +20,7 @@ is what is asserted for the fourth master, together with the measured size of th
 difference (so a future fmpy that feeds initial outputs makes this test fail and be tightened).
 """
 import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -148,6 +149,33 @@ def test_simulate_ssp_start_up_difference_is_measured_and_starts_at_the_first_sc
           f"{deviation.max():.1f} m, first > 1e-6 m at t = {late[0] + 1 if late.size else None} s")
     # identical until a decision has used the perturbed tracks (decisions every 60 s)
     assert late.size == 0 or late[0] + 1 > 60
-    # measured 622 m (G) and 147 m (NG) over 1500 s: if fmpy starts feeding initial outputs,
+    # measured 429 m (G) and 811 m (NG) over 1500 s with the present controller (622 m and 147 m
+    # with an earlier one; `pytest -s -k start_up` prints it): if fmpy starts feeding initial outputs,
     # this fails and the four-master agreement can be asserted to 1e-6 m directly
     assert deviation.max() > 1e-6
+
+
+def test_the_demo_ssp_with_its_schedule_runs_alike_in_libcosim_and_simulate_ssp(fmu_dir, tmp_path):
+    """The demo's timed course order travels in the ``.ssp`` as a ``Schedule`` component: libcosim
+    (``from_ssp_file``) and fmpy's ``simulate_ssp`` give the own ship's track of navgame's fmu
+    engine to the bit (measured 0 m; the demo has no controller, so fmpy's zero first step
+    changes nothing the own ship does). Without the Schedule the turn at 60 s would be missing."""
+    from fmpy.ssp.simulation import simulate_ssp
+
+    from navgame.orchestration.interop.ssp import with_schedules
+    from navgame.orchestration.scenario.model import load_scenario
+    scenario = load_scenario(Path(__file__).resolve().parents[2] / "scenarios" / "demo_two_ships.toml")
+    reference, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
+    system = system_from_scenario(scenario, capacity=CAPACITY)
+    fmu_paths = {m: fmu_dir / f"{m}.fmu" for m in ("ShipDynamics", "ArpaTracker", "Schedule")}
+    ssp = export_ssp(system, fmu_paths, tmp_path, "demo")
+    scheduled = with_schedules(system, fmu_paths)
+    names = prefix_free_names([c.name for c in scheduled.components])
+    libcosim = libcosim_from_ssp(ssp, scheduled, fmu_paths, names)
+    fmpy_run = simulate_ssp(str(ssp), stop_time=system.stop_time, step_size=system.step,
+                            parameter_set=fmpy_parameter_set(ssp))
+    for axis in OWN_AXES:
+        expected = reference.column(axis)
+        np.testing.assert_array_equal(libcosim.column(axis), expected)
+        np.testing.assert_array_equal(np.asarray(fmpy_run[f"{names['own']}.{axis.split('.')[1]}"]), expected[1:])
+    assert np.degrees(reference.column("own.course")[-1]) == pytest.approx(30.0, abs=1.0)   # it turned

@@ -151,18 +151,55 @@ def test_a_call_of_the_wrong_type_is_refused_naming_the_fmi3_function(cls):
     assert shell.get_float64([real_vr, shell.time_vr]) == [float(shell.model.value(real_name)), 0.0]
 
 
+def _stepped(shell, t: float, *vrs) -> list:
+    assert shell.do_step(t, 1.0).status == Fmi3Status.ok
+    return shell.get_float64(list(vrs))
+
+
 def test_the_fmu_state_round_trips_through_bytes_and_bad_bytes_are_refused():
     _, shell = _initialised_pair(ShipDynamicsSlave)
     north = shell.model._name_to_vr["north"]
-    shell.do_step(0.0, 1.0)
+    _stepped(shell, 0.0)
     state = shell._fmu_state_from_bytes(shell._fmu_state_to_bytes(shell._get_fmu_state()))
-    expected = [shell.do_step(float(t), 1.0) and shell.get_float64([north, shell.time_vr]) for t in (1, 2, 3)]
+    expected = [_stepped(shell, float(t), north, shell.time_vr) for t in (1, 2, 3)]
     shell._set_fmu_state(state)
     assert shell.get_float64([shell.time_vr]) == [1.0]
-    again = [shell.do_step(float(t), 1.0) and shell.get_float64([north, shell.time_vr]) for t in (1, 2, 3)]
+    again = [_stepped(shell, float(t), north, shell.time_vr) for t in (1, 2, 3)]
     assert again == expected
-    with pytest.raises(Exception, match="cannot be read|not a state"):
+    with pytest.raises(ValueError, match="cannot be read"):     # FmuStateError
         shell._set_fmu_state(shell._fmu_state_from_bytes(b"not a state"))
+
+
+def test_a_state_of_the_fmi2_variant_is_refused_and_changes_nothing():
+    direct, shell = _initialised_pair(ShipDynamicsSlave)
+    _stepped(shell, 0.0)
+    before = list(shell.model._values)
+    fmi2_state = shell._fmu_state_from_bytes(shell._fmu_state_to_bytes(direct._get_fmu_state()))
+    with pytest.raises(FmuInputError, match="not a state of this FMI 3.0 FMU"):
+        shell._set_fmu_state(fmi2_state)
+    assert shell.model._values == before and shell.get_float64([shell.time_vr]) == [1.0]
+
+
+def test_a_setter_with_another_number_of_values_than_references_is_refused_whole():
+    _, shell = _initialised_pair(ShipDynamicsSlave)
+    course, speed = shell.model._name_to_vr["course_order"], shell.model._name_to_vr["speed_order"]
+    before = shell.get_float64([course, speed])
+    with pytest.raises(FmuInputError, match="fmi3SetFloat64: 2 value references but 1 values"):
+        shell.set_float64([course, speed], [0.25])
+    assert shell.get_float64([course, speed]) == before
+
+
+def test_a_first_step_after_time_zero_is_logged_as_a_warning_and_time_follows_the_steps():
+    """pythonfmu3 0.3.4 does not pass the start time: a host starting at 100 s is told."""
+    _, shell = _initialised_pair(ShipDynamicsSlave)
+    assert _stepped(shell, 100.0, shell.time_vr) == [101.0]
+    warnings = [m for m in shell.log_queue if m.status == Fmi3Status.warning]
+    assert len(warnings) == 1 and "first step starts at t=100 s" in warnings[0].msg
+    _stepped(shell, 101.0)
+    assert len([m for m in shell.log_queue if m.status == Fmi3Status.warning]) == 1
+    _, from_zero = _initialised_pair(ShipDynamicsSlave)
+    _stepped(from_zero, 0.0)
+    assert not [m for m in from_zero.log_queue if m.status == Fmi3Status.warning]
 
 
 def test_model_messages_reach_the_shell_queue_unescaped_with_their_status():

@@ -36,6 +36,9 @@ def test_real_calls_reach_integer_and_boolean_variables_converted_exactly():
 
 
 @pytest.mark.parametrize("value, message", [(2.5, "is an Integer variable; 2.5 is not a whole number"),
+                                            (2.0**31, "is an Integer variable; 2147483648.0 is not a whole "
+                                                      "number in -2147483648 ... 2147483647"),
+                                            (1e300, "is an Integer variable; 1e\\+300 is not a whole number in"),
                                             (float("nan"), "is an Integer variable; nan is not a whole number")])
 def test_a_value_an_integer_cannot_hold_is_refused_and_nothing_is_set(value, message):
     slave = LenientController(instance_name="lenient")
@@ -44,6 +47,14 @@ def test_a_value_an_integer_cannot_hold_is_refused_and_nothing_is_set(value, mes
     with pytest.raises(FmuInputError, match=f"fmi2SetReal: track\\[1\\].status {message}"):
         slave.set_real([real, status], [999.0, value])
     assert slave.get_real([real]) == before and slave.get_integer([status]) == [0]
+
+
+def test_the_int32_range_is_accepted_to_its_ends():
+    slave = LenientController(instance_name="lenient")
+    status = _vrs(slave, "track[1].status")
+    for value in (-2.0**31, 2.0**31 - 1):
+        slave.set_real(status, [value])
+        assert slave.get_integer(status) == [int(value)]
 
 
 def test_a_boolean_takes_only_0_or_1_and_fmi3_names_its_own_function():

@@ -13,8 +13,8 @@ from fmpy.ssp.ssd import read_ssd
 from navgame.fmus.schedule_slave import SCHEDULE_CAPACITY
 from navgame.orchestration.cosim.structure import ComponentSpec, Connection, SystemDescription, TimedEvent
 from navgame.orchestration.errors import InvalidInputError
-from navgame.orchestration.interop.ssp import (PARAMETER_SET_NAME, fmpy_parameter_set, prefix_free_names,
-                                               with_schedules)
+from navgame.orchestration.interop.ssp import (OMS_ANNOTATIONS, PARAMETER_SET_NAME, SSC, SSD, fmpy_parameter_set,
+                                               prefix_free_names, with_schedules)
 
 ROOT = Path(__file__).resolve().parents[2]
 TABLE1 = ROOT / "scenarios" / "lisowski2023_table1.toml"
@@ -101,6 +101,26 @@ def test_timed_events_become_a_schedule_component(fmu_dir, tmp_path):
                and c.endConnector == "course_order" for c in ssd.system.connections)
     parameters = {p.name: p.value for p in fmpy_parameter_set(ssp).parameters}
     assert int(parameters["schedule_own_course_order.event_count"]) >= 1
+    # the Schedule's connector has no unit of its own (the FMU's placeholder "1" against the
+    # input's rad is a unit mismatch that OMSimulator refuses); the ship's connectors keep theirs
+    root = ElementTree.fromstring(zipfile.ZipFile(ssp).read("SystemStructure.ssd"))
+    units = {(component.get("name"), connector.get("name")): connector[0].get("unit")
+             for component in root.iter(f"{{{SSD}}}Component") for connector in component.iter(f"{{{SSD}}}Connector")}
+    assert units[("schedule_own_course_order", "value")] is None and units[("own", "north")] == "m"
+
+
+def test_the_system_carries_omsimulator_s_vendor_annotation_with_the_step(ssp):
+    """OMSimulator loads no SSP system without its own annotation naming a master (measured:
+    '[NewSystem] internal error', then an abort); with it, Table 1 and the demo run there as in
+    navgame (7e-9 m, the rounding of its CSV)."""
+    root = ElementTree.fromstring(zipfile.ZipFile(ssp).read("SystemStructure.ssd"))
+    system = root.find(f"{{{SSD}}}System")
+    annotation = system.find(f"{{{SSD}}}Annotations/{{{SSC}}}Annotation")
+    assert annotation.get("type") == "org.openmodelica"
+    master = annotation.find(f"{{{OMS_ANNOTATIONS}}}Annotations/{{{OMS_ANNOTATIONS}}}SimulationInformation/"
+                             f"{{{OMS_ANNOTATIONS}}}FixedStepMaster")
+    assert master.get("description") == "oms-ma" and float(master.get("stepSize")) == 1.0
+    assert [child.tag.split("}")[1] for child in system] == ["Elements", "Connections", "Annotations"]
 
 
 def _ship_system(events, connections=()):
