@@ -949,7 +949,8 @@ def _subset(situation: TrackedSituation, targets: np.ndarray) -> TrackedSituatio
 
 def colregs_constraints(situation: TrackedSituation, params: ControllerParameters,
                         matrix: RiskMatrix, held_row: int,
-                        closing: np.ndarray | None = None) -> RuleConstraints:
+                        closing: np.ndarray | None = None,
+                        previous_encounters: np.ndarray | None = None) -> RuleConstraints:
     """What the Rules allow at this decision (:mod:`navgame.models.colregs_rules`).
 
     Risk of collision with target k (Rule 7): DCPA < D_s (+ margin) and 0 < TCPA <= horizon with
@@ -960,6 +961,14 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
     the give-way vessel is evidently not taking appropriate action), or when, after holding its
     order for ``release_lookahead`` more, no own strategy would keep D_s from k keeping course
     (Rule 17(a)(ii), (b)).
+
+    ``previous_encounters`` (K,): each target's encounter at the previous decision. An
+    overtaking encounter (either way) is kept until the target is finally past and clear, Rule
+    13(d) ("any subsequent alteration of the bearing ... shall not make the overtaking vessel a
+    crossing vessel"): while there is risk of collision or the CPA is still ahead, on the order
+    in force or on the route. Without it the role flipped as the ships drew abeam
+    (overtaking -> crossing stand-on -> overtaking, one decision each), and the own ship turned to
+    the other side at each flip.
     """
     rules = params.colregs
     j0 = matrix.course_keeping_index
@@ -977,6 +986,11 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
     # a vessel not making way has no stand-on or give-way role (Rules 13-15 are between vessels
     # under way): it only constrains the own ship's safety
     encounters = np.where(situation.target_speed < NOT_UNDER_WAY, int(Encounter.NONE), encounters)
+    if previous_encounters is not None:
+        overtaking = np.isin(previous_encounters, (int(Encounter.OVERTAKING), int(Encounter.OVERTAKEN)))
+        cpa_ahead = (tcpa[held_row] > 0.0) | (tcpa[0] > 0.0)
+        kept = overtaking & (at_risk | cpa_ahead) & (situation.target_speed >= NOT_UNDER_WAY)
+        encounters = np.where(kept, np.asarray(previous_encounters), encounters)
     stand_on = at_risk & np.isin(encounters, (int(Encounter.CROSSING_STAND_ON), int(Encounter.OVERTAKEN)))
     released = stand_on & (situation.ranges <= rules.stand_on_release_range)
     if closing is not None:
@@ -1055,7 +1069,8 @@ def pursued(matrix: RiskMatrix, situation: TrackedSituation, params: ControllerP
 
 def decide(situation: TrackedSituation, params: ControllerParameters,
            previous: int | None = None, held_row: int | None = None,
-           closing: np.ndarray | None = None, route_courses: np.ndarray | None = None) -> Decision:
+           closing: np.ndarray | None = None, route_courses: np.ndarray | None = None,
+           previous_encounters: np.ndarray | None = None) -> Decision:
     """One decision of game (G) or non-game (NG) control from the tracked situation.
 
     Builds the risk matrix (eq. 6), the acceptable set, solves the game (eq. 7; eq. 8 for NG)
@@ -1065,7 +1080,8 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
     ``previous``, else the route). With ``rules = "colregs"``, ``closing`` (K,) marks the
     targets seen to alter towards the own ship and ``route_courses`` (K,) their estimated routes
     (:class:`TargetMemory`; None: their present courses): they release a stand-on own ship, and G plays against their reply at
-    every period (:func:`pursued`).
+    every period (:func:`pursued`); ``previous_encounters`` (K,) their encounters at the previous
+    decision (an overtaking one is kept until past and clear, :func:`colregs_constraints`).
     """
     if situation.target_count == 0:
         return _no_threat_decision(params)
@@ -1083,7 +1099,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
             # exploits: hold the order in force within closing_hysteresis of the best
             params = replace(params, hysteresis=max(params.hysteresis, params.colregs.closing_hysteresis))
         decision = choose(matrix, params, previous,
-                          colregs_constraints(situation, params, matrix, held, closing))
+                          colregs_constraints(situation, params, matrix, held, closing, previous_encounters))
         decision = replace(decision, closing=closing.copy())
     if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
         decision = replace(decision, speed_order=decision.speed_factor * situation.own_speed)
@@ -1104,6 +1120,8 @@ class TargetMemory:
     course: float
     observed: int = 1
     closing: bool = False
+    #: its encounter at the last decision (an :class:`Encounter` code)
+    encounter: int = 0
 
     @property
     def route_course(self) -> float:
@@ -1163,7 +1181,13 @@ class GameController:
         previous = self.last_decision.strategy_index if held else None
         in_force = 0 if self.last_decision is None else self.last_decision.strategy_index
         closing, routes = self._closing(situation)
-        self.last_decision = decide(situation, self.params, previous, in_force, closing, routes)
+        encounters = None
+        if closing is not None:
+            encounters = np.array([self.targets[int(i)].encounter for i in situation.target_ids], dtype=int)
+        self.last_decision = decide(situation, self.params, previous, in_force, closing, routes, encounters)
+        if closing is not None and self.last_decision.encounters is not None:
+            for i, code in zip(situation.target_ids, self.last_decision.encounters):
+                self.targets[int(i)].encounter = int(code)
         self.decision_count += 1
         period = self.params.decision_period
         periods_done = math.floor((time - self.anchor_time) / period + GRID_TOLERANCE)
@@ -1189,7 +1213,8 @@ class GameController:
             north, east = math.cos(c), math.sin(c)
             if m is not None:
                 north, east = north + m.course_north, east + m.course_east
-            memory[i] = TargetMemory(north, east, float(c), (m.observed + 1) if m else 1, bool(f))
+            memory[i] = TargetMemory(north, east, float(c), (m.observed + 1) if m else 1, bool(f),
+                                     m.encounter if m else int(Encounter.NONE))
         self.targets = memory
         routes = np.array([memory[i].route_course for i in ids], dtype=float)
         return closing, routes

@@ -2,6 +2,7 @@
 rules = "colregs"): each rule is checked against the article's rule-free decision on the same
 situation, so that every check can come out both ways."""
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -138,3 +139,30 @@ def test_rule_parameters_are_validated(field, value):
         RuleParameters(**{field: value})
     with pytest.raises(ValueError, match="rules"):
         ControllerParameters(rules="imo")
+
+
+def test_an_overtaking_encounter_stays_overtaking_until_past_and_clear():
+    """Rule 13(d): drawing abeam, an overtaken ship on the port side is no crossing ship. Without
+    the encounter of the previous decision the geometry alone says crossing (stand-on); with it,
+    overtaking is kept while the CPA is ahead, and dropped once the target is past."""
+    params = ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs", reference_speed=OWN_SPEED)
+    abeam = _situation([(6, 0, 1.0, -70)])
+    assert decide(abeam, params).encounters[0] == Encounter.CROSSING_STAND_ON
+    kept = decide(abeam, params, previous_encounters=np.array([int(Encounter.OVERTAKING)]))
+    assert kept.encounters[0] == Encounter.OVERTAKING
+    past = _situation([(6, 0, 1.0, -150)])
+    dropped = decide(past, params, previous_encounters=np.array([int(Encounter.OVERTAKING)]))
+    assert dropped.encounters[0] != Encounter.OVERTAKING
+    # a crossing encounter is not latched: the geometry decides
+    assert decide(abeam, params, previous_encounters=np.array([int(Encounter.HEAD_ON)])).encounters[0] \
+        == Encounter.CROSSING_STAND_ON
+
+
+def test_the_controller_remembers_an_overtaking_encounter_between_decisions():
+    ctrl = GameController(ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs",
+                                               reference_speed=OWN_SPEED))
+    ahead = replace(_situation([(6, 0, 2.0, -20)]), target_ids=np.array([7]))
+    assert ctrl.update(0.0, ahead).encounters[0] == Encounter.OVERTAKING
+    abeam = replace(_situation([(6, 0, 1.0, -70)]), target_ids=np.array([7]))
+    assert ctrl.update(60.0, abeam).encounters[0] == Encounter.OVERTAKING
+    assert ctrl.targets[7].encounter == Encounter.OVERTAKING
