@@ -127,7 +127,7 @@ def fmi_entry_point(method):
     return entry_point
 
 
-class _InvalidState:
+class InvalidState:
     """What ``_fmu_state_from_bytes`` returns for bytes that are not a state (it must not raise)."""
 
     def __init__(self, reason: str):
@@ -239,13 +239,12 @@ class NavgameSlave(Fmi2Slave):
         return self._values[self._name_to_vr[name]]
 
     # -- fast bulk access (pythonfmu calls these from fmi2Get*/fmi2Set*) ------------------------
-    def _check_references(self, vrs, kind: type, function: str) -> None:
+    def _check_references(self, vrs, kind: type, setting: bool) -> None:
         """Refuse value references that name no variable (pythonfmu passes an unsigned value
         reference as a C int: 2^32 - 1 arrives as -1, which would index from the end), or a
-        variable of another type than ``function``'s (``kind``)."""
+        variable of another type than ``kind``, the type of the getter (setter when ``setting``)."""
         if self._vrs_of_type[kind].issuperset(vrs):
             return
-        setting = function.startswith("set")
         function = self.fmi_function_names[kind][setting]
         lenient = kind is Real and self.lenient_real_access
         for vr in vrs:
@@ -260,13 +259,13 @@ class NavgameSlave(Fmi2Slave):
 
     @fmi_entry_point
     def get_real(self, vrs):
-        self._check_references(vrs, Real, "get_real")
+        self._check_references(vrs, Real, False)
         values = self._values
         return [float(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_real(self, vrs, values):
-        self._check_references(vrs, Real, "set_real")
+        self._check_references(vrs, Real, True)
         store = self._values
         if self.lenient_real_access and not self._vrs_of_type[Real].issuperset(vrs):
             return self._set_discrete_through_real(vrs, values)
@@ -296,26 +295,26 @@ class NavgameSlave(Fmi2Slave):
 
     @fmi_entry_point
     def get_integer(self, vrs):
-        self._check_references(vrs, Integer, "get_integer")
+        self._check_references(vrs, Integer, False)
         values = self._values
         return [int(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_integer(self, vrs, values):
-        self._check_references(vrs, Integer, "set_integer")
+        self._check_references(vrs, Integer, True)
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = int(value)
 
     @fmi_entry_point
     def get_boolean(self, vrs):
-        self._check_references(vrs, Boolean, "get_boolean")
+        self._check_references(vrs, Boolean, False)
         values = self._values
         return [bool(values[vr]) for vr in vrs]
 
     @fmi_entry_point
     def set_boolean(self, vrs, values):
-        self._check_references(vrs, Boolean, "set_boolean")
+        self._check_references(vrs, Boolean, True)
         store = self._values
         for vr, value in zip(vrs, values):
             store[vr] = bool(value)
@@ -468,7 +467,7 @@ class NavgameSlave(Fmi2Slave):
 
     def _set_fmu_state(self, state: dict[str, Any]) -> None:
         try:
-            if isinstance(state, _InvalidState):
+            if isinstance(state, InvalidState):
                 raise FmuStateError(state.reason)
             if not (isinstance(state, dict) and isinstance(state.get("values"), list)
                     and len(state["values"]) == len(self._values)):
@@ -494,7 +493,7 @@ class NavgameSlave(Fmi2Slave):
         try:
             return pickle.loads(bytes(state))
         except Exception as exc:
-            return _InvalidState(f"the serialized FMU state cannot be read ({type(exc).__name__})")
+            return InvalidState(f"the serialized FMU state cannot be read ({type(exc).__name__})")
 
     # -- model description ------------------------------------------------------------------
     def to_xml(self, model_options: dict[str, str] = None) -> Element:

@@ -40,7 +40,7 @@ from pythonfmu3 import __version__ as PYTHONFMU3_VERSION
 from pythonfmu3.enums import Fmi3Status
 from pythonfmu3.fmi3slave import Fmi3StepResult
 
-from navgame.fmus.base import FmuInputError, NavgameSlave
+from navgame.fmus.base import FmuInputError, InvalidState, NavgameSlave
 
 #: variable type -> (getter, setter) of FMI 3.0 (the model's messages name these)
 FMI3_FUNCTION_NAMES = {Real: ("fmi3GetFloat64", "fmi3SetFloat64"), Integer: ("fmi3GetInt32", "fmi3SetInt32"),
@@ -168,7 +168,7 @@ class Fmi3Shell(Fmi3Slave):
                 "stepped": self._stepped}
 
     def _set_fmu_state(self, state):
-        if getattr(state, "reason", None) is not None:      # unreadable bytes: the model names why
+        if isinstance(state, InvalidState):       # unreadable bytes: the model refuses, naming why
             self.model._set_fmu_state(state)
         if not (isinstance(state, dict) and state.get("fmi3_shell") is True
                 and isinstance(state.get("time"), float)):

@@ -1180,12 +1180,9 @@ class GameController:
         held = self.last_decision is not None and self.last_decision.chosen_by != "no-threat"
         previous = self.last_decision.strategy_index if held else None
         in_force = 0 if self.last_decision is None else self.last_decision.strategy_index
-        closing, routes = self._closing(situation)
-        encounters = None
-        if closing is not None:
-            encounters = np.array([self.targets[int(i)].encounter for i in situation.target_ids], dtype=int)
+        closing, routes, encounters = self._remembered(situation)
         self.last_decision = decide(situation, self.params, previous, in_force, closing, routes, encounters)
-        if closing is not None and self.last_decision.encounters is not None:
+        if encounters is not None:
             for i, code in zip(situation.target_ids, self.last_decision.encounters):
                 self.targets[int(i)].encounter = int(code)
         self.decision_count += 1
@@ -1194,12 +1191,13 @@ class GameController:
         self.next_decision_time = self.anchor_time + (periods_done + 1) * period
         return self.last_decision
 
-    def _closing(self, situation: TrackedSituation) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """Closing manoeuvres seen so far and route courses, per target of ``situation``; the
-        memory then holds this decision's courses (``rules = "colregs"`` only; a target no longer
-        tracked is forgotten)."""
+    def _remembered(self, situation: TrackedSituation) -> tuple[np.ndarray | None, np.ndarray | None,
+                                                                np.ndarray | None]:
+        """Closing manoeuvres seen so far, route courses and the encounters of the last
+        decision, per target of ``situation``; the memory then holds this decision's courses
+        (``rules = "colregs"`` only; a target no longer tracked is forgotten)."""
         if self.params.rules != "colregs":
-            return None, None
+            return None, None, None
         ids = [int(i) for i in situation.target_ids]
         known = [self.targets.get(i) for i in ids]
         previous = np.array([m.course if m else math.nan for m in known])
@@ -1217,4 +1215,5 @@ class GameController:
                                      m.encounter if m else int(Encounter.NONE))
         self.targets = memory
         routes = np.array([memory[i].route_course for i in ids], dtype=float)
-        return closing, routes
+        encounters = np.array([memory[i].encounter for i in ids], dtype=int)
+        return closing, routes, encounters

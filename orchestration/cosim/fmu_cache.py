@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import zipfile
+from xml.etree import ElementTree
 from pathlib import Path
 
 import pythonfmu
@@ -38,12 +40,14 @@ def cache_root() -> Path:
 
 
 def fmi_version_of(fmu_path: Path) -> str:
-    """The ``fmiVersion`` an FMU's model description declares ("2.0", "3.0", ...)."""
+    """The ``fmiVersion`` an FMU's model description declares ("2.0", "3.0", ...): the root
+    element's attribute only (the engine reads and validates the whole description later)."""
     try:
-        from fmpy import read_model_description
-        return read_model_description(str(fmu_path), validate=False).fmiVersion
-    except Exception as exc:  # fmpy raises several kinds for foreign or broken archives
-        raise InvalidInputError(f"{fmu_path}: not a usable FMU ({exc})") from None
+        with zipfile.ZipFile(fmu_path) as archive, archive.open("modelDescription.xml") as xml:
+            _, root = next(ElementTree.iterparse(xml, events=("start",)))
+        return root.attrib["fmiVersion"]
+    except (OSError, KeyError, StopIteration, zipfile.BadZipFile, ElementTree.ParseError) as exc:
+        raise InvalidInputError(f"{fmu_path}: not a usable FMU ({type(exc).__name__}: {exc})") from None
 
 
 def ensure_fmus(capacity: int, fmu_dir: str | Path | None = None, fmi_version: int = 2) -> dict[str, Path]:
