@@ -74,7 +74,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .colregs import Encounter, classify_encounters
-from .kinematics import cpa
+from .kinematics import cpa, dcpa_tcpa, velocity
 from .metrics import angle_difference
 from .risk import RiskWeights, TrackedSituation, collision_risk
 from .units import knots_to_mps, nm_to_m
@@ -84,6 +84,8 @@ RULES = ("article", "colregs")
 #: A target slower than this (m/s, 0.5 kn) is not under way: no COLREG role, and no course whose
 #: change could mean anything (a stationary object's course estimate is noise).
 NOT_UNDER_WAY = knots_to_mps(0.5)
+#: The roles in which the own ship must act (Rules 13–15): head-on, crossing give-way, overtaking.
+GIVE_WAY_ROLES = (int(Encounter.HEAD_ON), int(Encounter.CROSSING_GIVE_WAY), int(Encounter.OVERTAKING))
 
 
 @dataclass(frozen=True)
@@ -149,6 +151,13 @@ class RuleConstraints:
     column_assumed: np.ndarray
     constrains: np.ndarray
     held_row: int = 0
+    #: With conflicting duties (give way to one target, stand on for another not yet released),
+    #: the constraints with the stand-on targets released: the give-way duty first, before
+    #: Rule 2(b) (:func:`navgame.models.game.choose`); None without a conflict.
+    duty_conflict: "RuleConstraints | None" = None
+    #: (K,) m added to each target's DCPA in the acceptability test, or None: in a duty
+    #: conflict, a stand-on target need only be kept as far as standing on would keep it
+    distance_credit: np.ndarray | None = None
 
     @property
     def complying_rows(self) -> np.ndarray:
@@ -224,6 +233,36 @@ def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.n
     return RuleConstraints(encounters=roles.astype(np.int8), released=np.asarray(released, bool),
                            row_complies=rows, column_assumed=columns, constrains=constrains,
                            held_row=int(held_row))
+
+
+def avoidable_by_give_way(rel_north: np.ndarray, rel_east: np.ndarray, own_velocity: tuple[float, float],
+                          target_speed: np.ndarray, target_course: np.ndarray, overtaken: np.ndarray,
+                          target_alterations: np.ndarray, target_speeds: np.ndarray,
+                          required: float, delay: float, rules: RuleParameters) -> np.ndarray:
+    """(K,) whether the give-way vessel can still keep ``required`` from a stand-on own ship
+    that holds its order, by its own action alone (Rule 17(b)'s test).
+
+    The target keeps its present course for ``delay`` (s: to notice and put the helm over),
+    then sails one of its readily apparent give-way strategies (Rule 8(b),
+    :func:`_give_way_actions`: to starboard or slowing for a crossing vessel, either side for an
+    overtaking one, ``overtaken`` (K,) marks the latter); the own ship keeps ``own_velocity``
+    (north, east m/s) throughout. Avoidable when some such strategy passes at ``required`` or
+    more and the delay leg itself does not come closer. Positions ``rel_*`` (K,) are the
+    target's relative to the own ship (m).
+    """
+    own_vn, own_ve = own_velocity
+    target_vn, target_ve = velocity(target_speed, target_course)
+    rel_vn, rel_ve = target_vn - own_vn, target_ve - own_ve
+    first, time = dcpa_tcpa(rel_north, rel_east, rel_vn, rel_ve)
+    clear_first = (first >= required) | (time >= delay)
+    north, east = rel_north + rel_vn * delay, rel_east + rel_ve * delay
+    starboard = _give_way_actions(target_alterations, target_speeds, rules, either_side=False)
+    either = _give_way_actions(target_alterations, target_speeds, rules, either_side=True)
+    allowed = np.where(np.asarray(overtaken, bool)[:, None], either[None, :], starboard[None, :])
+    new_vn, new_ve = velocity(target_speed[:, None] * target_speeds[None, :],
+                              target_course[:, None] + target_alterations[None, :])
+    dcpa, _ = dcpa_tcpa(north[:, None], east[:, None], new_vn - own_vn, new_ve - own_ve)
+    return clear_first & (allowed & (dcpa >= required)).any(axis=1)
 
 
 def closing_manoeuvres(previous_course: np.ndarray, observed: np.ndarray,

@@ -90,8 +90,9 @@ import highspy
 import numpy as np
 
 from .colregs import Encounter
-from .colregs_rules import (NOT_UNDER_WAY, RULES, RuleConstraints, RuleParameters,
-                            closing_manoeuvres, not_to_port_of, own_encounters, rule_constraints)
+from .colregs_rules import (GIVE_WAY_ROLES, NOT_UNDER_WAY, RULES, RuleConstraints, RuleParameters,
+                            avoidable_by_give_way, closing_manoeuvres, not_to_port_of,
+                            own_encounters, rule_constraints)
 from .kinematics import velocity
 from .pursuit import PURSUIT_HORIZON, pursuit_approach
 from .risk import (RiskMatrix, RiskWeights, TrackedSituation, collision_risk, own_speed_lag,
@@ -821,17 +822,27 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     """
     if constraints is None:
         return _choose(matrix, params, previous, matrix, None)
-    complying = constraints.complying_rows
-    decision = _choose(assumed_by_rules(matrix, constraints), params, previous, matrix, complying)
-    decision = _held_in_force(decision, params, constraints.held_row,
-                              assumed_by_rules(matrix, constraints), matrix)
-    set_aside = decision.fallback_level == 2 or not complying[decision.strategy_index]
+    decision, set_aside = _complying_decision(matrix, params, previous, constraints)
+    if set_aside and constraints.duty_conflict is not None:
+        decision, set_aside = _complying_decision(matrix, params, previous, constraints.duty_conflict)
     if set_aside:
         decision = _choose(matrix, params, previous, matrix, None, constraints.broken_rules())
     return replace(decision, encounters=_readonly_codes(constraints.encounters),
                    released=constraints.released.copy(),
                    set_aside=~constraints.row_complies[decision.strategy_index],
                    rules_set_aside=bool(set_aside))
+
+
+def _complying_decision(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
+                        constraints: RuleConstraints) -> tuple[Decision, bool]:
+    """The decision among the strategies that comply with ``constraints``, on the matrix the
+    rules assume, and whether it must set the rules aside (no complying strategy acceptable
+    even against course keeping)."""
+    complying = constraints.complying_rows
+    assumed = assumed_by_rules(matrix, constraints)
+    decision = _choose(assumed, params, previous, matrix, complying)
+    decision = _held_in_force(decision, params, constraints.held_row, assumed, matrix)
+    return decision, decision.fallback_level == 2 or not complying[decision.strategy_index]
 
 
 def _held_in_force(decision: Decision, params: ControllerParameters, held: int,
@@ -876,11 +887,15 @@ def assumed_by_rules(matrix: RiskMatrix, constraints: RuleConstraints) -> RiskMa
     """The risk matrix as the rules assume it: a target strategy the rules do not assume has risk
     0 (the maximiser drops it, :func:`dominated_columns`) and, like every strategy of a target
     that does not constrain (a stand-on own ship not yet released), DCPA = inf (it never makes
-    an own strategy unacceptable)."""
+    an own strategy unacceptable); a target's ``distance_credit`` is added to its DCPA (it
+    lowers the distance the own ship must keep from it)."""
     ignored = ~constraints.column_assumed[None, :, :]
     unconstrained = ~constraints.constrains[None, :, None]
+    dcpa = matrix.dcpa
+    if constraints.distance_credit is not None:
+        dcpa = dcpa + constraints.distance_credit[None, :, None]
     return replace(matrix, risk=np.where(ignored, 0.0, matrix.risk),
-                   dcpa=np.where(ignored | unconstrained, np.inf, matrix.dcpa))
+                   dcpa=np.where(ignored | unconstrained, np.inf, dcpa))
 
 
 def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
@@ -992,7 +1007,20 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         kept = overtaking & (at_risk | cpa_ahead) & (situation.target_speed >= NOT_UNDER_WAY)
         encounters = np.where(kept, np.asarray(previous_encounters), encounters)
     stand_on = at_risk & np.isin(encounters, (int(Encounter.CROSSING_STAND_ON), int(Encounter.OVERTAKEN)))
-    released = stand_on & (situation.ranges <= rules.stand_on_release_range)
+    released = np.zeros_like(stand_on)
+    near = np.flatnonzero(stand_on & (situation.ranges <= rules.stand_on_release_range))
+    if near.size:
+        # Rule 17(b): inside the backstop range, released once the give-way vessel can no
+        # longer keep D_s by her own action alone (a fast overtaking ship 1.9 nm astern, 14 min
+        # from its CPA, can; a 2-nm range alone released the own ship from it at once)
+        speed = (params.reference_speed or situation.own_speed) * _speed_factors(matrix)[held_row]
+        own_velocity = velocity(speed, params.reference_course + matrix.own_alterations[held_row])
+        released[near] = ~avoidable_by_give_way(
+            situation.target_north[near] - situation.own_north,
+            situation.target_east[near] - situation.own_east, own_velocity,
+            situation.target_speed[near], situation.target_course[near],
+            encounters[near] == int(Encounter.OVERTAKEN), matrix.target_alterations,
+            _target_speed_factors(matrix), required, rules.release_lookahead, rules)
     if closing is not None:
         released |= stand_on & closing
     waiting = np.flatnonzero(stand_on & ~released)
@@ -1004,9 +1032,41 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         crossing = encounters[waiting] == int(Encounter.CROSSING_STAND_ON)
         allowed = np.where(crossing[None, :], not_to_port[:, None], True)
         released[waiting] = ~acceptable_per_target(later, params, allowed)
-    return rule_constraints(encounters, at_risk, released, matrix.own_alterations,
-                            matrix.own_speed_factors, held_row, matrix.target_alterations,
-                            matrix.target_speed_factors, j0, rules, closing)
+    constraints = rule_constraints(encounters, at_risk, released, matrix.own_alterations,
+                                   _speed_factors(matrix), held_row, matrix.target_alterations,
+                                   _target_speed_factors(matrix), j0, rules, closing)
+    holding = stand_on & ~released
+    gives_way = at_risk & np.isin(encounters, GIVE_WAY_ROLES)
+    if holding.any() and gives_way.any():
+        # conflicting duties: give way to one ship, stand on for another (the Rules do not rank
+        # them). Before Rule 2(b), the give-way duty wins: the own ship acts as if released
+        # from the stand-on targets (Rule 17(c) still holds for a crossing one). Her action must
+        # not make the approach of a stand-on target worse than standing on would (Rule 8(c)):
+        # it constrains with D_s lowered to its DCPA on the order in force, the rest of the
+        # distance being the give-way vessel's to open. Measured on multi_5_mixed: with those
+        # targets not constraining, a starboard turn ran into the course-keeping overtaker
+        # (0.055 nm); constraining with D_s, no starboard turn was acceptable and the own ship
+        # turned to port for the crossing ships it had to give way to
+        conflict = rule_constraints(encounters, at_risk, released | holding, matrix.own_alterations,
+                                    _speed_factors(matrix), held_row, matrix.target_alterations,
+                                    _target_speed_factors(matrix), j0, rules, closing)
+        credit = np.where(holding, np.maximum(required - dcpa[held_row], 0.0), 0.0)
+        constraints = replace(constraints, duty_conflict=replace(conflict, distance_credit=credit))
+    return constraints
+
+
+def _speed_factors(matrix: RiskMatrix) -> np.ndarray:
+    """The own strategies' speed fractions (all 1 for a course-only set)."""
+    if matrix.own_speed_factors is None:
+        return np.ones_like(matrix.own_alterations)
+    return np.asarray(matrix.own_speed_factors, float)
+
+
+def _target_speed_factors(matrix: RiskMatrix) -> np.ndarray:
+    """The target strategies' speed fractions (all 1 for a course-only set)."""
+    if matrix.target_speed_factors is None:
+        return np.ones_like(matrix.target_alterations)
+    return np.asarray(matrix.target_speed_factors, float)
 
 
 def acceptable_per_target(matrix: RiskMatrix, params: ControllerParameters,
