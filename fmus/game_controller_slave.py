@@ -95,8 +95,9 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
                                                 "alteration (Rule 8(b))"),
     ("apparent_speed_reduction", 0.5, "rules = colregs: smallest readily apparent speed reduction, "
                                       "a fraction (Rule 8(b))"),
-    ("stand_on_release_range", nm_to_m(2.0), "rules = colregs: a stand-on own ship acts inside "
-                                             "this range at the latest (Rule 17(a)(ii))"),
+    ("stand_on_release_range", nm_to_m(2.0), "rules = colregs: inside this range a stand-on own "
+                                             "ship acts once the give-way vessel alone can no "
+                                             "longer keep D_s (Rule 17(b))"),
     ("hold_cost", math.radians(30.0), "rules = colregs: the order in force is kept while it is safe "
                                       "and costs at most this more than the cheapest (rad; Rule 8(b))"),
     ("release_lookahead", 120.0, "rules = colregs: a stand-on own ship is released when, holding "

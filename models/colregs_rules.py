@@ -38,7 +38,10 @@ cheapest such strategy's (:func:`navgame.models.game.choose`, ``chosen_by = "hel
 evidently not acting. navgame releases it shortly before the last moment at which its own
 action alone can still keep ``D_s``: when, after holding its order for ``release_lookahead``
 more (120 s, two decision periods), no own strategy would keep ``D_s`` from the target keeping
-course; or, as a backstop, inside ``stand_on_release_range``. With one period the release came
+course; or, as a backstop, inside ``stand_on_release_range`` once the give-way vessel can no
+longer keep ``D_s`` by her own action alone (Rule 17(b), :func:`avoidable_by_give_way`; the range
+alone released the own ship at once from a fast overtaking ship 1.9 nm astern, 14 min from its
+CPA). With one period the release came
 too late on the standard crossing stand-on situations the give-way ship never acts in (0.79 and
 0.38 nm in ``crossing_stand_on_x120_k12_t18`` and ``x150_k07_t12``; 1.08 and 1.22 nm with two,
 docs/colregs_control.md): the prediction turns the own ship at once, the ship does not. Before
@@ -52,6 +55,13 @@ own ship at once: the give-way vessel is evidently not taking appropriate action
 things worse. G then predicts that target as replying at every period
 (:mod:`navgame.models.pursuit`, :func:`navgame.models.game.pursued`) and holds its order within
 ``closing_hysteresis`` of the best.
+
+*Conflicting duties*: give way to one target and stand on for another not yet released. Keeping
+course and speed excludes giving way, and the Rules do not rank the two; the give-way duty comes
+first (:attr:`RuleConstraints.duty_conflict`): the stand-on targets are treated as released
+(Rule 17(c) kept) and constrain with ``D_s`` lowered to their DCPA on the order in force
+(:attr:`RuleConstraints.distance_credit`; Rule 8(c), the action must not make that approach worse
+than standing on would). The order then sets aside the stand-on targets' rule, not Rule 2(b).
 
 When no complying strategy keeps ``D_s`` (Rule 2(b): the rules give way to the safety of
 navigation), :func:`navgame.models.game.choose` takes the acceptable strategy that breaks the

@@ -59,6 +59,9 @@ What is taken at each level (``chosen_by``, :data:`CHOICES`):
   the strategy whose first predicted violation of D_s is latest
   (:func:`latest_conflict_strategy`); ``"game"`` the game solution over all strategies (the
   article read literally);
+* with ``rules = "colregs"`` and a target seen to close (:func:`decide`), G's default
+  ``time-ordered`` fallback takes max-dcpa on the pursuit prediction: a pursuer renews its
+  conflict every period, so postponing it gains nothing;
 * **hysteresis** (levels 1 and 2, parameter ``hysteresis``, default 0: off): where ``robust`` or
   ``max-dcpa`` took a row, the order in force is kept instead (``"held"``) while it is still a
   candidate and its smallest DCPA is within ``hysteresis`` of the chosen row's (:func:`_held`;
@@ -1156,8 +1159,13 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
             routes = situation.target_course if route_courses is None else np.asarray(route_courses, float)
             matrix = pursued(matrix, situation, params, np.flatnonzero(closing), routes)
             # against a ship that re-aims, a new best reply every period is a zig-zag it
-            # exploits: hold the order in force within closing_hysteresis of the best
-            params = replace(params, hysteresis=max(params.hysteresis, params.colregs.closing_hysteresis))
+            # exploits: hold the order in force within closing_hysteresis of the best; and at
+            # fallback (b) time-ordered's latest-conflict branch only postpones a conflict a
+            # pursuer renews each period: take max-dcpa on the pursuit prediction. Measured
+            # (docs/colregs_control.md, *Conflicting duties*): adversarial G collisions 6 -> 3
+            # of 92, random targets unchanged but one run
+            params = replace(params, hysteresis=max(params.hysteresis, params.colregs.closing_hysteresis),
+                             fallback="max-dcpa" if params.fallback == "time-ordered" else params.fallback)
         decision = choose(matrix, params, previous,
                           colregs_constraints(situation, params, matrix, held, closing, previous_encounters))
         decision = replace(decision, closing=closing.copy())

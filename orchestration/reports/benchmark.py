@@ -17,7 +17,8 @@ import numpy as np
 from ..files import atomic_write_text
 from .figures import ALGORITHM_COLOURS, new_figure, save_figure
 
-__all__ = ["CHECKS", "FIGURES", "aggregate", "aggregate_table", "findings", "oracle_table", "paired", "runs_csv",
+__all__ = ["CHECKS", "FIGURES", "PORT_CHECKS", "aggregate", "aggregate_table", "compliance_oracle_table", "findings",
+           "no_port_keeps_clear", "oracle_table", "paired", "runs_csv",
            "table_csv", "write_figures", "write_report"]
 
 CHECKS = (("starboard_when_give_way", "give-way: starboard"),
@@ -343,6 +344,72 @@ def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | No
     return rows
 
 
+#: The COLREG checks a turn to port fails, whose failures the no-port oracle can excuse.
+PORT_CHECKS = ("starboard_when_give_way", "no_port_for_starboard_bow")
+
+
+def no_port_keeps_clear(oracle: dict, safe_distance_nm: float) -> bool:
+    """Whether some constant own strategy of the oracle that does not turn to port (alteration
+    >= 0, any speed) passes every target at ``safe_distance_nm`` or more; its keys are
+    ``"30"``, ``"-10@50%"`` (:func:`navgame.orchestration.studies.oracle.oracle_record`)."""
+    distances = oracle.get("min_distance_by_alteration_nm") or {}
+    return any(not key.startswith("-") and value >= safe_distance_nm - 1e-9
+               for key, value in distances.items())
+
+
+def compliance_oracle_table(records, oracles, behaviours, algorithms, clear_start: set | None = None) -> list[dict]:
+    """Per (behaviour with an oracle, ``-colregs`` algorithm) and check of :data:`PORT_CHECKS`:
+    the runs that failed it, split by whether a constant strategy that never turns to port keeps
+    D_s against the targets as they actually move (:func:`no_port_keeps_clear`). Where one does,
+    the port turn was not needed (the controller's fault); where none does, it may be Rule 2(b)
+    (safety before the Rules), though a smarter sequence might still have complied."""
+    by_key = {(o["situation"], o["behaviour"], o.get("seed"), o.get("action_space")): o for o in oracles}
+    rows = []
+    for behaviour in behaviours:
+        for algorithm in algorithms:
+            if "-" not in algorithm:
+                continue
+            space = algorithm.split("-", 1)[1]
+            runs = []
+            for r in _complete(records):
+                if r["behaviour"] != behaviour or r["algorithm"] != algorithm or not r.get("colregs") \
+                        or (clear_start is not None and r["situation"] not in clear_start):
+                    continue
+                oracle = by_key.get((r["situation"], behaviour, r.get("seed"), space),
+                                    by_key.get((r["situation"], behaviour, None, space)))
+                if oracle is not None:
+                    runs.append((r, no_port_keeps_clear(oracle, r.get("safe_distance_nm", 1.0))))
+            if not runs:
+                continue
+            for check in PORT_CHECKS:
+                failed = [(r, clear) for r, clear in runs
+                          if r["colregs"][check]["passed"] < r["colregs"][check]["applicable"]]
+                rows.append({"behaviour": behaviour, "algorithm": algorithm, "check": check,
+                             "runs_applicable": sum(r["colregs"][check]["applicable"] > 0 for r, _ in runs),
+                             "runs_failed": len(failed),
+                             "failed_no_port_clear": sum(clear for _, clear in failed),
+                             "failed_no_port_not_clear": sum(not clear for _, clear in failed),
+                             "controller_faults": sorted({f"{r['situation']} (seed {r.get('seed', 1)})"
+                                                          for r, clear in failed if clear})})
+    return rows
+
+
+def _compliance_oracle_lines(rows) -> list[str]:
+    names = dict(CHECKS)
+    lines = ["| behaviour | algorithm | check | runs where it applies | runs failing it | of those, a no-port strategy keeps D_s (controller) | none does (Rule 2(b)) |",
+             "|---|---|---|---|---|---|---|"]
+    for o in rows:
+        lines.append(f"| {o['behaviour']} | {o['algorithm']} | {names.get(o['check'], o['check'])} | "
+                     f"{o['runs_applicable']} | {o['runs_failed']} | {o['failed_no_port_clear']} | "
+                     f"{o['failed_no_port_not_clear']} |")
+    faults = sorted({(o["behaviour"], o["algorithm"], f) for o in rows for f in o["controller_faults"]})
+    if faults:
+        lines += ["", "Runs turning to port where a no-port strategy keeps D_s: "
+                  + "; ".join(f"{a} under {b}: `{f}`" for b, a, f in faults[:40])
+                  + (f" (and {len(faults) - 40} more)" if len(faults) > 40 else "") + "."]
+    return lines
+
+
 def _oracle_lines(rows) -> list[str]:
     lines = ["| behaviour | algorithm | situations, per seed for random targets (clear start) | oracle keeps D_s | runs violating D_s where the oracle keeps it (controller) | where it cannot (action space) |",
              "|---|---|---|---|---|---|"]
@@ -430,6 +497,18 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
         lines += _oracle_lines(oracle_rows)
         atomic_write_text(out / "oracle.csv", table_csv([{k: v for k, v in o.items() if k != "controller_faults"}
                                                           for o in oracle_rows]))
+    compliance_rows = compliance_oracle_table(records, oracles, behaviours, algorithms, clear_start)
+    if compliance_rows:
+        lines += ["", "## Turns to port: the controller's fault or Rule 2(b)", "",
+                  "A run fails a check below when the own ship turned to port for a ship it had to "
+                  "give way to, or for a ship on its starboard bow. Of those runs: whether some "
+                  "constant strategy of the oracle above that never turns to port (any speed) keeps "
+                  "D_s against the targets as they actually move. Where one does, the port turn was "
+                  "not needed to keep D_s; where none does, safety may have required it (Rule 2(b)), "
+                  "though a smarter sequence of actions might still have complied.", ""]
+        lines += _compliance_oracle_lines(compliance_rows)
+        atomic_write_text(out / "compliance_oracle.csv", table_csv(
+            [{k: v for k, v in o.items() if k != "controller_faults"} for o in compliance_rows]))
     lines += ["", "COLREG checks are of the own ship towards each target whose encounter was assessed "
               "(risk of collision within the assessment range; `navgame.models.compliance.assess_colregs`): "
               "rate passed of applicable.", "",

@@ -166,3 +166,87 @@ def test_the_controller_remembers_an_overtaking_encounter_between_decisions():
     abeam = replace(_situation([(6, 0, 1.0, -70)]), target_ids=np.array([7]))
     assert ctrl.update(60.0, abeam).encounters[0] == Encounter.OVERTAKING
     assert ctrl.targets[7].encounter == Encounter.OVERTAKING
+
+
+def test_inside_the_backstop_range_the_release_waits_while_the_give_way_vessel_can_still_act():
+    """Rule 17(b): released when collision can no longer be avoided by the give-way vessel
+    alone. A ship overtaking at 20 kn 1.9 nm astern (6 kn closing, 19 min from her CPA) can still
+    turn away: the own ship is not released, though she is inside the 2 nm range; a crossing
+    ship 1 nm off on the port bow, on a collision course, cannot: released."""
+    overtaker = _decide([(18, 0, 1.9, 180.5)], "colregs", "G")
+    assert overtaker.encounters.tolist() == [Encounter.OVERTAKEN]
+    assert not bool(overtaker.released[0])
+    assert (_deg(overtaker), overtaker.speed_factor) == (0.0, 1.0)        # stands on
+    crossing = _decide([(12, 90, 1.0, -45)], "colregs", "G")
+    assert crossing.encounters.tolist() == [Encounter.CROSSING_STAND_ON]
+    assert bool(crossing.released[0])
+
+
+def test_the_give_way_vessel_can_avoid_alone_until_she_is_too_close():
+    """avoidable_by_give_way both ways, on one geometry at two ranges: a crossing ship from
+    the port bow, collision course, own ship 12 kn on 000."""
+    from navgame.models.colregs_rules import avoidable_by_give_way
+    own = (OWN_SPEED, 0.0)
+    course = np.array([math.radians(90.0)])
+    speed = np.array([OWN_SPEED])
+
+    def avoidable(range_nm):
+        bearing = math.radians(-45.0)
+        north, east = nm_to_m(range_nm) * math.cos(bearing), nm_to_m(range_nm) * math.sin(bearing)
+        return bool(avoidable_by_give_way(np.array([north]), np.array([east]), own, speed, course,
+                                          np.array([False]), COLREGS.target_alterations,
+                                          COLREGS.target_speed_factors, nm_to_m(1.0), 120.0,
+                                          RuleParameters())[0])
+    assert avoidable(6.0) and not avoidable(1.5)
+
+
+def test_with_conflicting_duties_the_own_ship_gives_way_before_setting_the_rules_aside():
+    """Give way to a crossing ship on the starboard bow while a far ship on the port bow has to
+    give way to the own ship: standing on and giving way exclude each other. The give-way duty
+    is kept (a readily apparent action to starboard, or slowing) without Rule 2(b); the log
+    names the stand-on target as the one whose rule the order sets aside. Without the conflict
+    (the port-side ship gone) the same order complies with everything."""
+    targets = [(12, 270, 5.0, 45), (12, 90, 5.5, -45)]
+    decision = _decide(targets, "colregs", "G")
+    assert decision.encounters.tolist() == [Encounter.CROSSING_GIVE_WAY, Encounter.CROSSING_STAND_ON]
+    assert not decision.rules_set_aside
+    assert _deg(decision) >= 30.0 - 1e-9 or (decision.speed_factor <= 0.5 and _deg(decision) >= 0.0)
+    assert decision.set_aside.tolist() == [False, True]
+    assert decision.predicted_dcpa[0] >= nm_to_m(1.0)
+    alone = _decide(targets[:1], "colregs", "G")
+    assert not alone.rules_set_aside and not alone.set_aside.any()
+
+
+def test_in_a_duty_conflict_the_action_does_not_worsen_the_stand_on_approach():
+    """The stand-on target constrains with D_s lowered to its DCPA on the order in force: of the
+    give-way actions, some would bring the fast ship astern closer than standing on would, and
+    the one taken does not."""
+    from navgame.models.risk import risk_matrix
+    targets = [(12, 270, 5.0, 45), (20, 0, 1.9, 165)]     # give way ahead, a fast ship astern
+    decision = _decide(targets, "colregs", "G")
+    assert decision.encounters.tolist() == [Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKEN]
+    assert not decision.rules_set_aside and _deg(decision) >= 0.0
+    matrix = risk_matrix(_situation(targets), COLREGS, 0.0, nm_to_m(1.0), 360.0,
+                         reference_speed=OWN_SPEED)
+    astern = matrix.dcpa[:, 1, COLREGS.course_keeping_index]
+    bound = min(nm_to_m(1.0), astern[0])            # standing on (row 0, the order in force)
+    give_way = (COLREGS.own_alterations >= math.radians(30.0) - 1e-9)
+    assert (astern[give_way] < bound - 1.0).any()   # the check can fail
+    assert astern[decision.strategy_index] >= bound - 1e-6
+
+
+def test_against_ships_that_close_fallback_b_takes_the_largest_dcpa_not_the_latest_conflict():
+    """A pursuer renews its conflict every period, so postponing it (time-ordered's
+    latest-conflict branch) gains nothing: with closing targets G's default fallback (b) is
+    max-dcpa on the pursuit prediction. A fallback named explicitly is kept."""
+    situation = _situation([(17, 157, 1.6, 55), (17, 351, 4.0, -96)])
+    closing = np.ones(2, dtype=bool)
+
+    def decided(**kw):
+        params = ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs",
+                                      reference_speed=OWN_SPEED, **kw)
+        return decide(situation, params, closing=closing)
+    default, largest, latest = decided(), decided(fallback="max-dcpa"), decided(fallback="latest-conflict")
+    assert default.fallback_level == 2 and default.chosen_by == "max-dcpa"
+    assert default.strategy_index == largest.strategy_index
+    assert latest.chosen_by == "latest-conflict" and latest.strategy_index != default.strategy_index

@@ -36,3 +36,27 @@ def test_runs_without_an_oracle_are_left_out_and_a_start_inside_d_s_is_excluded(
             _run("c", "NG", "keep-course", 1, True)]
     (row,) = oracle_table(runs, oracles, ("keep-course",), ("NG",), clear_start={"a", "c"})
     assert (row["situations"], row["runs"], row["runs_oracle_clear"], row["violations_oracle_not_clear"]) == (1, 1, 0, 1)
+
+
+def _checked(situation, seed, starboard_failed):
+    checks = {"applicable": 1, "passed": 0 if starboard_failed else 1}
+    run = _run(situation, "G-colregs", "keep-course", seed, False)
+    run["colregs"] = {"starboard_when_give_way": checks, "no_port_for_starboard_bow": {"applicable": 0, "passed": 0}}
+    return run
+
+
+def test_a_port_turn_is_the_controllers_fault_only_where_a_no_port_strategy_keeps_d_s():
+    from navgame.orchestration.reports.benchmark import compliance_oracle_table, no_port_keeps_clear
+    needs_port = {"situation": "a", "behaviour": "keep-course", "seed": None, "action_space": "colregs",
+                  "keeps_clear": True, "min_distance_by_alteration_nm": {"-60": 1.7, "30": 0.84, "0@50%": 0.9}}
+    starboard_will_do = {"situation": "b", "behaviour": "keep-course", "seed": None, "action_space": "colregs",
+                         "keeps_clear": True, "min_distance_by_alteration_nm": {"-60": 1.7, "40@75%": 1.2}}
+    assert not no_port_keeps_clear(needs_port, 1.0) and no_port_keeps_clear(starboard_will_do, 1.0)
+    runs = [_checked("a", 1, True), _checked("b", 1, True), _checked("b", 2, False)]
+    rows = compliance_oracle_table(runs, [needs_port, starboard_will_do], ("keep-course",), ("G-colregs",))
+    starboard = next(r for r in rows if r["check"] == "starboard_when_give_way")
+    assert (starboard["runs_applicable"], starboard["runs_failed"]) == (3, 2)
+    assert (starboard["failed_no_port_clear"], starboard["failed_no_port_not_clear"]) == (1, 1)
+    assert starboard["controller_faults"] == ["b (seed 1)"]
+    # the article's controllers (no -colregs space) get no rows
+    assert compliance_oracle_table(runs, [needs_port], ("keep-course",), ("G",)) == []
