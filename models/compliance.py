@@ -66,6 +66,10 @@ class ColregAssessment:
         acted (a significant alteration or speed reduction in the window): whether its largest
         action was readily apparent, an alteration of at least ``apparent_alteration`` or a
         speed reduction of at least ``apparent_speed_reduction``; ``None`` otherwise.
+    no_port_for_port_side
+        Rule 17(c), for ``CROSSING_STAND_ON`` when the own ship altered course (significantly,
+        in the window): whether it did not alter to port (the give-way vessel is on its port
+        side); ``None`` otherwise.
     compliant
         Every applicable (not ``None``) check of ``starboard_when_give_way``,
         ``no_port_for_starboard_bow`` and ``stood_on`` is ``True`` (``give_way_apparent`` is
@@ -80,6 +84,7 @@ class ColregAssessment:
     stood_on: bool | None
     compliant: bool
     give_way_apparent: bool | None = None
+    no_port_for_port_side: bool | None = None
 
 
 def _series(name: str, value, length: int) -> np.ndarray:
@@ -156,8 +161,11 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
        ``stand_on_release_range``, or ``release_time`` (s) when that is earlier (the controller's
        own release, Rule 17(a)(ii), from its decision log); from there Rule 17(a)(ii) and (b)
        allow, and require, action. ``None`` otherwise.
-    6. ``compliant``: every check of 3–5 that is not ``None`` is ``True`` (``give_way_apparent``
-       apart).
+    6. ``no_port_for_port_side`` (Rule 17(c)), when the encounter is ``CROSSING_STAND_ON`` and
+       some alteration in the window is significant: ``True`` unless one is ``<= -significant``
+       (to port, towards the give-way vessel on the port side); ``None`` otherwise.
+    7. ``compliant``: every check of 3–5 that is not ``None`` is ``True`` (``give_way_apparent``
+       and ``no_port_for_port_side`` apart).
 
     Parameters
     ----------
@@ -286,12 +294,17 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
         stood_on = bool(np.all(np.abs(alteration[:bound]) < significant)
                         and np.all(reduction[:bound] < significant_speed))
 
+    no_port_for_port_side = None
+    if encounter is Encounter.CROSSING_STAND_ON and significant_at.size:
+        no_port_for_port_side = bool(alteration.min() > -significant)
+
     # compliant keeps its meaning from before the speed and Rule 8(b) checks (the benchmark's
-    # history compares by it); give_way_apparent is reported beside it
+    # history compares by it); give_way_apparent and Rule 17(c) are reported beside it
     checks = (starboard_when_give_way, no_port_for_starboard_bow, stood_on)
     return ColregAssessment(encounter, float(time[first]), own_alteration, starboard_when_give_way,
                             no_port_for_starboard_bow, stood_on,
-                            all(check for check in checks if check is not None), give_way_apparent)
+                            all(check for check in checks if check is not None), give_way_apparent,
+                            no_port_for_port_side)
 
 
 def path_length(north, east) -> float:

@@ -24,6 +24,7 @@ __all__ = ["CHECKS", "FIGURES", "PORT_CHECKS", "aggregate", "aggregate_table", "
 CHECKS = (("starboard_when_give_way", "give-way: starboard"),
           ("give_way_apparent", "give-way: readily apparent (Rule 8(b))"),
           ("no_port_for_starboard_bow", "no port for a ship on the starboard bow"),
+          ("no_port_for_port_side", "stand-on acting: no port for a ship on the port side (Rule 17(c))"),
           ("stood_on", "stand-on: kept course and speed until released"),
           ("stood_on_sole_duty", "stand-on, in runs with no give-way duty"))
 
@@ -345,7 +346,7 @@ def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | No
 
 
 #: The COLREG checks a turn to port fails, whose failures the no-port oracle can excuse.
-PORT_CHECKS = ("starboard_when_give_way", "no_port_for_starboard_bow")
+PORT_CHECKS = ("starboard_when_give_way", "no_port_for_starboard_bow", "no_port_for_port_side")
 
 
 def no_port_keeps_clear(oracle: dict, safe_distance_nm: float) -> bool:
@@ -382,10 +383,10 @@ def compliance_oracle_table(records, oracles, behaviours, algorithms, clear_star
             if not runs:
                 continue
             for check in PORT_CHECKS:
-                failed = [(r, clear) for r, clear in runs
-                          if r["colregs"][check]["passed"] < r["colregs"][check]["applicable"]]
+                counts = [(r, r["colregs"].get(check, {"applicable": 0, "passed": 0})) for r, _ in runs]
+                failed = [(r, clear) for (r, c), (_, clear) in zip(counts, runs) if c["passed"] < c["applicable"]]
                 rows.append({"behaviour": behaviour, "algorithm": algorithm, "check": check,
-                             "runs_applicable": sum(r["colregs"][check]["applicable"] > 0 for r, _ in runs),
+                             "runs_applicable": sum(c["applicable"] > 0 for _, c in counts),
                              "runs_failed": len(failed),
                              "failed_no_port_clear": sum(clear for _, clear in failed),
                              "failed_no_port_not_clear": sum(not clear for _, clear in failed),

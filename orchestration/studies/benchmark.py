@@ -223,7 +223,8 @@ GIVE_WAY_ENCOUNTERS = (Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY, Encounter
 def colregs_counts(assessments) -> dict:
     """Applicable and passed COLREG checks over a run's targets."""
     counts = {}
-    for key in ("starboard_when_give_way", "no_port_for_starboard_bow", "stood_on", "give_way_apparent"):
+    for key in ("starboard_when_give_way", "no_port_for_starboard_bow", "stood_on", "give_way_apparent",
+                "no_port_for_port_side"):
         values = [getattr(a, key) for a in assessments if getattr(a, key) is not None]
         counts[key] = {"applicable": len(values), "passed": int(sum(bool(v) for v in values))}
     # Rule 17(a)(i) where it is the own ship's only duty: in a run where it must also keep out

@@ -382,6 +382,19 @@ def test_stand_on_acting_inside_the_release_range_stood_on():
     assert a.stood_on is False
 
 
+def test_stand_on_ship_acting_does_not_turn_to_port_for_the_ship_on_its_port_side():
+    """Rule 17(c): released at 1000 s, a stand-on ship alters to starboard (passes) or to port
+    (fails); without an alteration the check does not apply."""
+    starboard = assess(sail((0, 0), turn(1000, 0, 30), 10), PORT_CROSSER)
+    port = assess(sail((0, 0), turn(1000, 0, -30), 10), PORT_CROSSER)
+    kept = assess(sail((0, 0), 0, 10), PORT_CROSSER)
+    assert starboard.encounter is port.encounter is Encounter.CROSSING_STAND_ON
+    assert (starboard.no_port_for_port_side, port.no_port_for_port_side, kept.no_port_for_port_side) \
+        == (True, False, None)
+    # a give-way encounter is not a Rule 17(c) one
+    assert assess(sail((0, 0), turn(120, 0, -40), 10), CROSSER).no_port_for_port_side is None
+
+
 def test_overtaken_ship_standing_on():
     # 3.5 nm astern, closing at 6 kn: inside the 2 nm release range after 900 s
     faster = sail((-3.5, 0.1), 0, 16)
