@@ -93,6 +93,9 @@ class Encounter(enum.IntEnum):
 
 _GIVE_WAY = frozenset({Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKING})
 _STAND_ON = frozenset({Encounter.CROSSING_STAND_ON, Encounter.OVERTAKEN})
+#: The give-way and stand-on encounters as integer codes, for ``np.isin`` over code arrays.
+GIVE_WAY_CODES = tuple(sorted(int(e) for e in _GIVE_WAY))
+STAND_ON_CODES = tuple(sorted(int(e) for e in _STAND_ON))
 
 
 def _check_sectors(head_on_sector: float, overtaking_sector: float) -> None:

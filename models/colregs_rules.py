@@ -94,8 +94,6 @@ RULES = ("article", "colregs")
 #: A target slower than this (m/s, 0.5 kn) is not under way: no COLREG role, and no course whose
 #: change could mean anything (a stationary object's course estimate is noise).
 NOT_UNDER_WAY = knots_to_mps(0.5)
-#: The roles in which the own ship must act (Rules 13–15): head-on, crossing give-way, overtaking.
-GIVE_WAY_ROLES = (int(Encounter.HEAD_ON), int(Encounter.CROSSING_GIVE_WAY), int(Encounter.OVERTAKING))
 
 
 @dataclass(frozen=True)

@@ -92,8 +92,8 @@ from dataclasses import dataclass, field, replace
 import highspy
 import numpy as np
 
-from .colregs import Encounter
-from .colregs_rules import (GIVE_WAY_ROLES, NOT_UNDER_WAY, RULES, RuleConstraints, RuleParameters,
+from .colregs import GIVE_WAY_CODES, STAND_ON_CODES, Encounter
+from .colregs_rules import (NOT_UNDER_WAY, RULES, RuleConstraints, RuleParameters,
                             avoidable_by_give_way, closing_manoeuvres, not_to_port_of,
                             own_encounters, rule_constraints)
 from .kinematics import velocity
@@ -1009,21 +1009,21 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         cpa_ahead = (tcpa[held_row] > 0.0) | (tcpa[0] > 0.0)
         kept = overtaking & (at_risk | cpa_ahead) & (situation.target_speed >= NOT_UNDER_WAY)
         encounters = np.where(kept, np.asarray(previous_encounters), encounters)
-    stand_on = at_risk & np.isin(encounters, (int(Encounter.CROSSING_STAND_ON), int(Encounter.OVERTAKEN)))
+    stand_on = at_risk & np.isin(encounters, STAND_ON_CODES)
     released = np.zeros_like(stand_on)
     near = np.flatnonzero(stand_on & (situation.ranges <= rules.stand_on_release_range))
     if near.size:
         # Rule 17(b): inside the backstop range, released once the give-way vessel can no
         # longer keep D_s by her own action alone (a fast overtaking ship 1.9 nm astern, 14 min
         # from its CPA, can; a 2-nm range alone released the own ship from it at once)
-        speed = (params.reference_speed or situation.own_speed) * _speed_factors(matrix)[held_row]
+        speed = (params.reference_speed or situation.own_speed) * matrix.own_speed_factors[held_row]
         own_velocity = velocity(speed, params.reference_course + matrix.own_alterations[held_row])
         released[near] = ~avoidable_by_give_way(
             situation.target_north[near] - situation.own_north,
             situation.target_east[near] - situation.own_east, own_velocity,
             situation.target_speed[near], situation.target_course[near],
             encounters[near] == int(Encounter.OVERTAKEN), matrix.target_alterations,
-            _target_speed_factors(matrix), required, rules.release_lookahead, rules)
+            matrix.target_speed_factors, required, rules.release_lookahead, rules)
     if closing is not None:
         released |= stand_on & closing
     waiting = np.flatnonzero(stand_on & ~released)
@@ -1035,11 +1035,14 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         crossing = encounters[waiting] == int(Encounter.CROSSING_STAND_ON)
         allowed = np.where(crossing[None, :], not_to_port[:, None], True)
         released[waiting] = ~acceptable_per_target(later, params, allowed)
-    constraints = rule_constraints(encounters, at_risk, released, matrix.own_alterations,
-                                   _speed_factors(matrix), held_row, matrix.target_alterations,
-                                   _target_speed_factors(matrix), j0, rules, closing)
+    def constraints_with(release: np.ndarray) -> RuleConstraints:
+        return rule_constraints(encounters, at_risk, release, matrix.own_alterations,
+                                matrix.own_speed_factors, held_row, matrix.target_alterations,
+                                matrix.target_speed_factors, j0, rules, closing)
+
+    constraints = constraints_with(released)
     holding = stand_on & ~released
-    gives_way = at_risk & np.isin(encounters, GIVE_WAY_ROLES)
+    gives_way = at_risk & np.isin(encounters, GIVE_WAY_CODES)
     if holding.any() and gives_way.any():
         # conflicting duties: give way to one ship, stand on for another (the Rules do not rank
         # them). Before Rule 2(b), the give-way duty wins: the own ship acts as if released
@@ -1050,26 +1053,10 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         # targets not constraining, a starboard turn ran into the course-keeping overtaker
         # (0.055 nm); constraining with D_s, no starboard turn was acceptable and the own ship
         # turned to port for the crossing ships it had to give way to
-        conflict = rule_constraints(encounters, at_risk, released | holding, matrix.own_alterations,
-                                    _speed_factors(matrix), held_row, matrix.target_alterations,
-                                    _target_speed_factors(matrix), j0, rules, closing)
         credit = np.where(holding, np.maximum(required - dcpa[held_row], 0.0), 0.0)
-        constraints = replace(constraints, duty_conflict=replace(conflict, distance_credit=credit))
+        constraints = replace(constraints, duty_conflict=replace(constraints_with(released | holding),
+                                                                 distance_credit=credit))
     return constraints
-
-
-def _speed_factors(matrix: RiskMatrix) -> np.ndarray:
-    """The own strategies' speed fractions (all 1 for a course-only set)."""
-    if matrix.own_speed_factors is None:
-        return np.ones_like(matrix.own_alterations)
-    return np.asarray(matrix.own_speed_factors, float)
-
-
-def _target_speed_factors(matrix: RiskMatrix) -> np.ndarray:
-    """The target strategies' speed fractions (all 1 for a course-only set)."""
-    if matrix.target_speed_factors is None:
-        return np.ones_like(matrix.target_alterations)
-    return np.asarray(matrix.target_speed_factors, float)
 
 
 def acceptable_per_target(matrix: RiskMatrix, params: ControllerParameters,

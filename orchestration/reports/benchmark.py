@@ -383,10 +383,11 @@ def compliance_oracle_table(records, oracles, behaviours, algorithms, clear_star
             if not runs:
                 continue
             for check in PORT_CHECKS:
-                counts = [(r, r["colregs"].get(check, {"applicable": 0, "passed": 0})) for r, _ in runs]
-                failed = [(r, clear) for (r, c), (_, clear) in zip(counts, runs) if c["passed"] < c["applicable"]]
+                # run files from before a check was added lack it: not applicable there
+                counts = [r["colregs"].get(check, {"applicable": 0, "passed": 0}) for r, _ in runs]
+                failed = [(r, clear) for (r, clear), c in zip(runs, counts) if c["passed"] < c["applicable"]]
                 rows.append({"behaviour": behaviour, "algorithm": algorithm, "check": check,
-                             "runs_applicable": sum(c["applicable"] > 0 for _, c in counts),
+                             "runs_applicable": sum(c["applicable"] > 0 for c in counts),
                              "runs_failed": len(failed),
                              "failed_no_port_clear": sum(clear for _, clear in failed),
                              "failed_no_port_not_clear": sum(not clear for _, clear in failed),

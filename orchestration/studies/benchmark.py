@@ -35,7 +35,7 @@ import numpy as np
 
 from navgame.models.behaviour import BEHAVIOURS
 from navgame.models.compliance import assess_colregs, path_length, time_lost
-from navgame.models.colregs import Encounter
+from navgame.models.colregs import gives_way as gives_way_encounter
 from navgame.models.colregs_rules import RULES
 from navgame.models.game import FALLBACKS, HEDGES, HORIZON_SCOPES
 from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
@@ -216,10 +216,6 @@ def run_specs(situations, config: BenchmarkConfig) -> list[BenchmarkRun]:
 
 
 # -- one run -------------------------------------------------------------------------------------
-#: The encounters in which the own ship must keep out of the way (Rules 13–15).
-GIVE_WAY_ENCOUNTERS = (Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKING)
-
-
 def colregs_counts(assessments) -> dict:
     """Applicable and passed COLREG checks over a run's targets."""
     counts = {}
@@ -229,7 +225,7 @@ def colregs_counts(assessments) -> dict:
         counts[key] = {"applicable": len(values), "passed": int(sum(bool(v) for v in values))}
     # Rule 17(a)(i) where it is the own ship's only duty: in a run where it must also keep out
     # of another ship's way, acting for that one can break the stand-on check for this one
-    gives_way = any(a.encounter in GIVE_WAY_ENCOUNTERS for a in assessments)
+    gives_way = any(gives_way_encounter(a.encounter) for a in assessments)
     sole = [] if gives_way else [a.stood_on for a in assessments if a.stood_on is not None]
     counts["stood_on_sole_duty"] = {"applicable": len(sole), "passed": int(sum(bool(v) for v in sole))}
     assessed = [a for a in assessments if int(a.encounter) != 0]
