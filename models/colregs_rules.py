@@ -109,6 +109,7 @@ class RuleParameters:
     release_lookahead: float = 120.0
     closing_alteration: float = math.radians(10.0)
     closing_hysteresis: float = nm_to_m(0.1)
+    departure_gain: float = nm_to_m(0.1)
 
     def __post_init__(self):
         for name in ("head_on_sector", "overtaking_sector"):
@@ -127,6 +128,8 @@ class RuleParameters:
             raise ValueError(f"release_lookahead = {self.release_lookahead!r} s must be finite and > 0")
         if not (math.isfinite(self.closing_hysteresis) and self.closing_hysteresis >= 0.0):
             raise ValueError(f"closing_hysteresis = {self.closing_hysteresis!r} m must be finite and >= 0")
+        if not (math.isfinite(self.departure_gain) and self.departure_gain >= 0.0):
+            raise ValueError(f"departure_gain = {self.departure_gain!r} m must be finite and >= 0")
         if not (math.isfinite(self.closing_alteration) and 0.0 <= self.closing_alteration <= math.pi):
             raise ValueError(f"closing_alteration = {self.closing_alteration!r} rad must be in [0, pi]"
                              " (0: off)")
@@ -300,12 +303,16 @@ def closing_manoeuvres(previous_course: np.ndarray, observed: np.ndarray,
     candidates = settled & (change >= rules.closing_alteration - 1e-9)
     if not candidates.any():
         return flags
-    risks = []
+    risks, still_closing = [], None
     for course in (s.target_course, previous):
         dcpa, tcpa = cpa(s.own_north, s.own_east, s.own_speed, s.own_course, s.target_north,
                          s.target_east, s.target_speed, course)
         risks.append(collision_risk(dcpa, tcpa, s.ranges, safe_distance, safe_time, weights))
-    return candidates & (risks[0] > risks[1])
+        if still_closing is None:
+            # eq. (6) squares the TCPA: a turn onto a course that stops the approach (TCPA <= 0)
+            # scores as riskier than a slow approach, but it is a turn away
+            still_closing = np.asarray(tcpa) > 0.0
+    return candidates & still_closing & (risks[0] > risks[1])
 
 
 def own_encounters(own_north: float, own_east: float, own_course: float, own_speed: float,

@@ -640,7 +640,7 @@ class ControllerParameters:
                                    real["apparent_alteration"], real["apparent_speed_reduction"],
                                    real["stand_on_release_range"], real["hold_cost"],
                                    real["release_lookahead"], real["closing_alteration"],
-                                   real["closing_hysteresis"]),
+                                   real["closing_hysteresis"], real["departure_gain"]),
             safe_distance=real["safe_distance"], safe_distance_margin=real["safe_distance_margin"],
             safe_time=real["safe_time"],
             weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
@@ -662,7 +662,7 @@ FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max
                         "reference_speed", "speed_change_rate", "head_on_sector",
                         "overtaking_sector", "apparent_alteration", "apparent_speed_reduction",
                         "stand_on_release_range", "hold_cost", "release_lookahead",
-                        "closing_alteration", "closing_hysteresis")
+                        "closing_alteration", "closing_hysteresis", "departure_gain")
 
 
 def flat_code(name: str, choice: str) -> int:
@@ -829,7 +829,10 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     if set_aside and constraints.duty_conflict is not None:
         decision, set_aside = _complying_decision(matrix, params, previous, constraints.duty_conflict)
     if set_aside:
-        decision = _choose(matrix, params, previous, matrix, None, constraints.broken_rules())
+        departed = _choose(matrix, params, previous, matrix, None, constraints.broken_rules())
+        in_force = constraints.duty_conflict if constraints.duty_conflict is not None else constraints
+        kept = _kept_within_rules(matrix, params, previous, in_force, departed)
+        decision, set_aside = (departed, True) if kept is None else (kept, False)
     return replace(decision, encounters=_readonly_codes(constraints.encounters),
                    released=constraints.released.copy(),
                    set_aside=~constraints.row_complies[decision.strategy_index],
@@ -859,19 +862,56 @@ def _held_in_force(decision: Decision, params: ControllerParameters, held: int,
     cost = params.strategies.own_costs
     if cost[held] > cost[decision.strategy_index] + params.colregs.hold_cost + 1e-9:
         return decision
-    alteration = float(params.strategies.own_alterations[held])
-    factor = float(params.strategies.own_speed_factors[held])
+    return _with_row(decision, params, held, "held", assumed, reported)
+
+
+def _kept_within_rules(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
+                       rules: RuleConstraints, departed: Decision) -> Decision | None:
+    """Rule 2(b) only for a real gain: the decision among the complying strategies when the one
+    that sets the rules aside (``departed``) does not raise the smallest course-keeping DCPA
+    (the max-dcpa score) by ``departure_gain`` or more over the best complying strategy; None
+    when it does (then the rules are set aside).
+
+    Why: the rule-breaking strategy is taken because it is *acceptable* (DCPA >= D_s + margin)
+    while no complying one is; a complying strategy 0.01 nm short of the margin made it a turn
+    to port for a few metres, and the next decision, with a complying strategy acceptable again,
+    turned back (``multi_3_ho_cgw_otn`` seed 1: +50, -60, +40, -50°, 0.831 nm;
+    docs/colregs_control.md). The order in force is kept within ``hysteresis`` of the best; a
+    ``latest-conflict`` choice is not compared (it does not choose by distance)."""
+    gain = params.colregs.departure_gain
+    complying = rules.complying_rows
+    if gain <= 0.0 or not complying.any() or departed.chosen_by == "latest-conflict":
+        return None                         # latest-conflict does not choose by distance
+    worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
+                        params.decision_horizon, params.horizon_scope)
+    best = _first_largest(worst, np.flatnonzero(complying), 1.0)
+    if worst[departed.strategy_index] >= worst[best] + gain:
+        return None
+    chosen_by = "max-dcpa"
+    if previous is not None and previous != best and complying[previous] \
+            and worst[previous] >= worst[best] - params.hysteresis:
+        best, chosen_by = int(previous), "held"
+    assumed = assumed_by_rules(matrix, rules)
+    return replace(_with_row(departed, params, best, chosen_by, assumed, matrix), fallback_level=2,
+                   acceptable=False)
+
+
+def _with_row(decision: Decision, params: ControllerParameters, row: int, chosen_by: str,
+              assumed: RiskMatrix, reported: RiskMatrix) -> Decision:
+    """``decision`` with its order replaced by own strategy ``row``."""
+    alteration = float(params.strategies.own_alterations[row])
+    factor = float(params.strategies.own_speed_factors[row])
     game = assumed.game_matrix(params.course_keeping_only)
-    column = int(np.argmax(game[held]))
+    column = int(np.argmax(game[row]))
     j0 = reported.course_keeping_index
-    return replace(decision, strategy_index=held, course_alteration=alteration,
+    return replace(decision, strategy_index=row, course_alteration=alteration,
                    course_order=wrap_to_2pi(params.reference_course + alteration),
-                   speed_factor=factor, chosen_by="held",
+                   speed_factor=factor, chosen_by=chosen_by,
                    speed_order=_speed_order(params, factor),
-                   max_risk=float(game[held, column]),
+                   max_risk=float(game[row, column]),
                    most_dangerous=assumed.column_target(column, params.course_keeping_only),
-                   predicted_dcpa=_readonly(reported.dcpa[held, :, j0]),
-                   predicted_tcpa=_readonly(reported.tcpa[held, :, j0]))
+                   predicted_dcpa=_readonly(reported.dcpa[row, :, j0]),
+                   predicted_tcpa=_readonly(reported.tcpa[row, :, j0]))
 
 
 def _speed_order(params: ControllerParameters, factor: float) -> float:
@@ -1153,6 +1193,10 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
             # of 92, random targets unchanged but one run
             params = replace(params, hysteresis=max(params.hysteresis, params.colregs.closing_hysteresis),
                              fallback="max-dcpa" if params.fallback == "time-ordered" else params.fallback)
+            # Against a ship seen to close the rules leave nothing to keep (Rule 17(b)): any
+            # gain in distance is worth departing for. Measured on the 12 multi-ship
+            # adversarial G runs: 4 collisions with departure_gain kept here, 2 without
+            params = replace(params, colregs=replace(params.colregs, departure_gain=0.0))
         decision = choose(matrix, params, previous,
                           colregs_constraints(situation, params, matrix, held, closing, previous_encounters))
         decision = replace(decision, closing=closing.copy())

@@ -183,6 +183,9 @@ class Control(_Strict):
     closing_alteration_deg: Annotated[float, Field(ge=0.0, le=180.0)] = 10.0
     #: G, with a closing target: keep the order in force within this of the best (nm)
     closing_hysteresis_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
+    #: Rule 2(b) sets the rules aside only when that raises the smallest predicted distance
+    #: by this much over the best complying strategy (nm); 0 = for any gain
+    departure_gain_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
     selection: Literal[SELECTIONS] = "min-deviation"
     #: fallback (b), nothing safe against course keeping: "latest-conflict" (default), "max-dcpa"
     #: or "game" (the article read literally); docs/architecture.md §4, navgame.models.game

@@ -250,3 +250,25 @@ def test_against_ships_that_close_fallback_b_takes_the_largest_dcpa_not_the_late
     assert default.fallback_level == 2 and default.chosen_by == "max-dcpa"
     assert default.strategy_index == largest.strategy_index
     assert latest.chosen_by == "latest-conflict" and latest.strategy_index != default.strategy_index
+
+
+def test_rule_2b_departs_from_the_rules_only_for_a_real_gain_in_distance():
+    """When no complying strategy is acceptable, the rule-breaking acceptable one is taken only
+    if it raises the smallest course-keeping DCPA by ``departure_gain`` (0.1 nm) or more over
+    the best complying one. Measured: a complying strategy a few metres short of the margin made
+    ``multi_3_ho_cgw_otn`` seed 1 turn +50, -60, +40, -50 deg (0.831 nm); with the gain it holds
+    +50 and passes at 1.069 nm."""
+    near = [(12, 300, 3.16, -30), (15, 230, 1.71, 30)]    # port turn buys less than 0.1 nm
+    departed = _decide(near, "colregs", "G", colregs=RuleParameters(departure_gain=0.0))
+    assert departed.rules_set_aside and _deg(departed) < 0.0
+    kept = _decide(near, "colregs", "G")
+    assert not kept.rules_set_aside and not kept.set_aside.any() and _deg(kept) > 0.0
+    assert kept.fallback_level == 2 and kept.chosen_by == "max-dcpa"
+    gap = departed.predicted_dcpa.min() - kept.predicted_dcpa.min()
+    assert 0.0 < gap < nm_to_m(0.1)
+    far = [(12, 230, 1.67, 60)]                          # close on the starboard bow: port pays
+    for gain_nm in (0.0, 0.1):
+        decision = _decide(far, "colregs", "G", colregs=RuleParameters(departure_gain=nm_to_m(gain_nm)))
+        assert decision.rules_set_aside and _deg(decision) < 0.0
+    with pytest.raises(ValueError, match="departure_gain"):
+        RuleParameters(departure_gain=-1.0)

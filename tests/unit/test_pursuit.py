@@ -11,7 +11,7 @@ from navgame.models.colregs_rules import RuleParameters, closing_manoeuvres
 from navgame.models.game import ControllerParameters, GameController, decide, pursued
 from navgame.models.kinematics import cpa, velocity
 from navgame.models.pursuit import pursuit_approach
-from navgame.models.risk import RiskWeights, TrackedSituation, risk_matrix
+from navgame.models.risk import RiskWeights, TrackedSituation, collision_risk, risk_matrix
 from navgame.models.strategies import strategy_set
 from navgame.models.units import knots_to_mps, nm_to_m
 
@@ -94,6 +94,29 @@ def test_a_turn_towards_the_own_ship_is_closing_and_a_turn_away_is_not():
     the own ship: closing. The reverse turn, away: not."""
     assert _closing(300.0, 225.0)
     assert not _closing(225.0, 300.0)
+
+
+def test_a_turn_onto_a_course_that_stops_the_approach_is_not_closing():
+    """Eq. (6) squares the TCPA, so a turn that ends the approach can raise the risk. A 14-kn
+    ship 1.5 nm on the starboard quarter, closing on 340 deg (DCPA 0.16 nm in 18 min), comes
+    round to 005 deg: it no longer closes (TCPA <= 0) and the risk rises (0.46 -> 0.71). Not
+    closing. Measured: this flagged a COLREG overtaker that followed the own ship's give-way
+    turn (``multi_5_mixed`` seed 1), and G, playing it as a pursuer, turned to port."""
+    north, east, speed = nm_to_m(-0.5), nm_to_m(1.4), knots_to_mps(14.0)
+    situation = TrackedSituation(0.0, 0.0, V, 0.0, [north], [east], [speed], [math.radians(5.0)])
+    risks = []
+    for course in (5.0, 340.0):
+        dcpa, tcpa = cpa(0.0, 0.0, V, 0.0, north, east, speed, math.radians(course))
+        risks.append(float(collision_risk(dcpa, tcpa, situation.ranges, DS, TS, RiskWeights())[0]))
+        assert bool(tcpa > 0.0) is (course == 340.0)
+    assert risks[0] > risks[1]                      # what the risk test alone flagged
+
+    def flagged(previous_deg, now):
+        return bool(closing_manoeuvres(np.radians([previous_deg]), np.array([True]), now, DS, TS,
+                                       RiskWeights(), RuleParameters())[0])
+    assert not flagged(340.0, situation)
+    towards = TrackedSituation(0.0, 0.0, V, 0.0, [north], [east], [speed], [math.radians(330.0)])
+    assert flagged(350.0, towards)                  # the check can fail: 350 -> 330 deg closes
 
 
 def test_a_ship_not_under_way_has_no_course_to_change():
