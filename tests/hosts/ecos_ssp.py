@@ -50,4 +50,12 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    # Leave without interpreter finalisation, as navgame's CLI does (orchestration/cli.py:
+    # run_cli): pythonfmu 0.7 can abort there after its FMUs were freed ("corrupted double-linked
+    # list", status -6; pythonfmu issues #228/#229). Seen once here in CI (the demo test, under
+    # load) with the whole track already written: every FMI call, terminate and the freeing of
+    # the instances had run.
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
