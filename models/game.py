@@ -1195,7 +1195,8 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
                              fallback="max-dcpa" if params.fallback == "time-ordered" else params.fallback)
             # Against a ship seen to close the rules leave nothing to keep (Rule 17(b)): any
             # gain in distance is worth departing for. Measured on the 12 multi-ship
-            # adversarial G runs: 4 collisions with departure_gain kept here, 2 without
+            # adversarial G runs with departure_gain kept here: 4 collisions with the closing
+            # test of before, 6 with one that also asked for a new DCPA < D_s; 2 without
             params = replace(params, colregs=replace(params.colregs, departure_gain=0.0))
         decision = choose(matrix, params, previous,
                           colregs_constraints(situation, params, matrix, held, closing, previous_encounters))
