@@ -303,16 +303,15 @@ def closing_manoeuvres(previous_course: np.ndarray, observed: np.ndarray,
     candidates = settled & (change >= rules.closing_alteration - 1e-9)
     if not candidates.any():
         return flags
-    risks, still_closing = [], None
+    risks, tcpas = [], []
     for course in (s.target_course, previous):
         dcpa, tcpa = cpa(s.own_north, s.own_east, s.own_speed, s.own_course, s.target_north,
                          s.target_east, s.target_speed, course)
         risks.append(collision_risk(dcpa, tcpa, s.ranges, safe_distance, safe_time, weights))
-        if still_closing is None:
-            # eq. (6) squares the TCPA: a turn onto a course that stops the approach (TCPA <= 0)
-            # scores as riskier than a slow approach, but it is a turn away
-            still_closing = np.asarray(tcpa) > 0.0
-    return candidates & still_closing & (risks[0] > risks[1])
+        tcpas.append(np.asarray(tcpa))
+    # eq. (6) squares the TCPA: a turn onto a course that stops the approach (TCPA <= 0) scores
+    # as riskier than a slow approach, but it is a turn away
+    return candidates & (tcpas[0] > 0.0) & (risks[0] > risks[1])
 
 
 def own_encounters(own_north: float, own_east: float, own_course: float, own_speed: float,

@@ -378,8 +378,7 @@ def max_dcpa_strategy(matrix: RiskMatrix, decision_horizon: float, scope: str = 
     without constraining pairs counts as infinitely safe.
     Ties (within 1 m) go to the smaller alteration (rows ascend in alteration).
     """
-    worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
-                        decision_horizon, scope)
+    worst = _keeping_worst_dcpa(matrix, decision_horizon, scope)
     return _first_largest(worst, np.arange(worst.size), 1.0)
 
 
@@ -389,6 +388,12 @@ def _worst_dcpa(dcpa: np.ndarray, tcpa: np.ndarray, decision_horizon: float,
     when it has none."""
     constraining = constraining_pairs(tcpa, decision_horizon, scope)
     return np.where(constraining, dcpa, np.inf).min(axis=tuple(range(1, dcpa.ndim)))
+
+
+def _keeping_worst_dcpa(matrix: RiskMatrix, decision_horizon: float, scope: str = "target") -> np.ndarray:
+    """Per row, the smallest DCPA over its constraining course-keeping pairs (the max-dcpa score)."""
+    return _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
+                       decision_horizon, scope)
 
 
 def _first_largest(values: np.ndarray, rows: np.ndarray, tolerance: float) -> int:
@@ -441,9 +446,7 @@ def latest_conflict_strategy(matrix: RiskMatrix, safe_distance: float, decision_
     latest = first.max()
     rows = np.flatnonzero(first >= latest - decision_period) if np.isfinite(latest) else \
         np.flatnonzero(np.isinf(first))
-    worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
-                        decision_horizon, scope)
-    return _first_largest(worst, rows, 1.0)
+    return _first_largest(_keeping_worst_dcpa(matrix, decision_horizon, scope), rows, 1.0)
 
 
 def _first_conflict_target(matrix: RiskMatrix, row: int, safe_distance: float, margin: float) -> int | None:
@@ -780,8 +783,7 @@ def _held(matrix: RiskMatrix, params: ControllerParameters, chosen: int, chosen_
     if chosen_by == "robust":
         worst = _worst_dcpa(matrix.dcpa, matrix.tcpa, params.decision_horizon, params.horizon_scope)
     else:
-        worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
-                            params.decision_horizon, params.horizon_scope)
+        worst = _keeping_worst_dcpa(matrix, params.decision_horizon, params.horizon_scope)
     if worst[previous] >= worst[chosen] - params.hysteresis:
         return int(previous), "held"
     return chosen, chosen_by
@@ -882,8 +884,7 @@ def _kept_within_rules(matrix: RiskMatrix, params: ControllerParameters, previou
     complying = rules.complying_rows
     if gain <= 0.0 or not complying.any() or departed.chosen_by == "latest-conflict":
         return None                         # latest-conflict does not choose by distance
-    worst = _worst_dcpa(matrix.assumed(matrix.dcpa, True), matrix.assumed(matrix.tcpa, True),
-                        params.decision_horizon, params.horizon_scope)
+    worst = _keeping_worst_dcpa(matrix, params.decision_horizon, params.horizon_scope)
     best = _first_largest(worst, np.flatnonzero(complying), 1.0)
     if worst[departed.strategy_index] >= worst[best] + gain:
         return None
@@ -1191,13 +1192,13 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
             # pursuer renews each period: take max-dcpa on the pursuit prediction. Measured
             # (docs/colregs_control.md, *Conflicting duties*): adversarial G collisions 6 -> 3
             # of 92, random targets unchanged but one run
-            params = replace(params, hysteresis=max(params.hysteresis, params.colregs.closing_hysteresis),
-                             fallback="max-dcpa" if params.fallback == "time-ordered" else params.fallback)
             # Against a ship seen to close the rules leave nothing to keep (Rule 17(b)): any
             # gain in distance is worth departing for. Measured on the 12 multi-ship
             # adversarial G runs with departure_gain kept here: 4 collisions with the closing
             # test of before, 6 with one that also asked for a new DCPA < D_s; 2 without
-            params = replace(params, colregs=replace(params.colregs, departure_gain=0.0))
+            params = replace(params, hysteresis=max(params.hysteresis, params.colregs.closing_hysteresis),
+                             fallback="max-dcpa" if params.fallback == "time-ordered" else params.fallback,
+                             colregs=replace(params.colregs, departure_gain=0.0))
         decision = choose(matrix, params, previous,
                           colregs_constraints(situation, params, matrix, held, closing, previous_encounters))
         decision = replace(decision, closing=closing.copy())

@@ -302,6 +302,23 @@ def _family_table(records, behaviours, algorithms) -> list[str]:
     return lines
 
 
+def _action_space_of(algorithm: str) -> str | None:
+    """The action space in an algorithm label ("G-colregs" -> "colregs"; "G" -> None)."""
+    return None if "-" not in algorithm else algorithm.split("-", 1)[1]
+
+
+def _oracle_index(oracles) -> dict:
+    """Oracle records by (situation, behaviour, seed, action space)."""
+    return {(o["situation"], o["behaviour"], o.get("seed"), o.get("action_space")): o for o in oracles}
+
+
+def _oracle_of(index: dict, run: dict) -> dict | None:
+    """The oracle judging ``run``: of its seed (random targets), else of every seed; None if none."""
+    space = _action_space_of(run["algorithm"])
+    return index.get((run["situation"], run["behaviour"], run.get("seed"), space),
+                     index.get((run["situation"], run["behaviour"], None, space)))
+
+
 def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | None = None) -> list[dict]:
     """Per (behaviour with an oracle, algorithm): the D_s violations in situations the oracle can
     keep clear (the controller's fault) and in those it cannot (the action space's).
@@ -309,21 +326,17 @@ def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | No
     An oracle record with a ``seed`` (random targets) judges the runs of that seed only; one
     without judges every seed. ``situations`` and ``oracle_keeps_clear`` count oracle records
     (situations, or situation-seeds)."""
-    keeps = {(o["situation"], o["behaviour"], o.get("seed"), o.get("action_space")): bool(o["keeps_clear"])
-             for o in oracles}
-
-    def space_of(algorithm):
-        return None if "-" not in algorithm else algorithm.split("-", 1)[1]
+    index = _oracle_index(oracles)
+    keeps = {key: bool(o["keeps_clear"]) for key, o in index.items()}
 
     def oracle_of(run):
-        space = space_of(run["algorithm"])
-        return keeps.get((run["situation"], run["behaviour"], run.get("seed"), space),
-                         keeps.get((run["situation"], run["behaviour"], None, space)))
+        oracle = _oracle_of(index, run)
+        return None if oracle is None else bool(oracle["keeps_clear"])
 
     rows = []
     for behaviour in behaviours:
         for algorithm in algorithms:
-            space = space_of(algorithm)
+            space = _action_space_of(algorithm)
             units = {(s, seed) for s, b, seed, a in keeps if b == behaviour and a == space
                      and (clear_start is None or s in clear_start)}
             if not units:
@@ -364,20 +377,18 @@ def compliance_oracle_table(records, oracles, behaviours, algorithms, clear_star
     D_s against the targets as they actually move (:func:`no_port_keeps_clear`). Where one does,
     the port turn was not needed (the controller's fault); where none does, it may be Rule 2(b)
     (safety before the Rules), though a smarter sequence might still have complied."""
-    by_key = {(o["situation"], o["behaviour"], o.get("seed"), o.get("action_space")): o for o in oracles}
+    index = _oracle_index(oracles)
     rows = []
     for behaviour in behaviours:
         for algorithm in algorithms:
-            if "-" not in algorithm:
+            if _action_space_of(algorithm) is None:
                 continue
-            space = algorithm.split("-", 1)[1]
             runs = []
             for r in _complete(records):
                 if r["behaviour"] != behaviour or r["algorithm"] != algorithm or not r.get("colregs") \
                         or (clear_start is not None and r["situation"] not in clear_start):
                     continue
-                oracle = by_key.get((r["situation"], behaviour, r.get("seed"), space),
-                                    by_key.get((r["situation"], behaviour, None, space)))
+                oracle = _oracle_of(index, r)
                 if oracle is not None:
                     runs.append((r, no_port_keeps_clear(oracle, r.get("safe_distance_nm", 1.0))))
             if not runs:
