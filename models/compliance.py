@@ -107,6 +107,14 @@ def _cumulative_alteration(course: np.ndarray) -> np.ndarray:
     return np.concatenate(([0.0], np.cumsum(steps)))
 
 
+def _end_of_rise(magnitude: np.ndarray, start: int) -> int:
+    """The last index of the rise of ``magnitude`` under way at ``start``: from ``start`` on, as
+    long as the next sample is larger (a turn or a slowing down still developing); ``start``
+    when it is not rising there."""
+    rising = np.diff(magnitude[start:]) > 0.0
+    return start + (int(np.argmin(rising)) if not rising.all() else rising.size)
+
+
 def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north, other_east,
                    other_course, other_speed, safe_distance: float, *,
                    assessment_range: float = DEFAULT_ASSESSMENT_RANGE,
@@ -147,9 +155,13 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
        the target manoeuvred), ``False`` if not (the give-way vessel took no action, Rule 16).
        ``None`` for the other encounters (Rule 13 leaves the overtaking side free).
        ``give_way_apparent`` (Rule 8(b)) for the give-way encounters and overtaking when the own
-       ship acted: the largest alteration in the window at least ``apparent_alteration`` or the
+       ship acted: the largest alteration at least ``apparent_alteration`` or the
        largest speed reduction at least ``apparent_speed_reduction`` (less :data:`SPEED_REACHED`,
-       1 % of the speed: a speed order is approached exponentially).
+       1 % of the speed: a speed order is approached exponentially), in the window extended
+       through a turn or slowing down still developing at its end: the other vessel sees the
+       whole action, and a turn away that opens the range at once puts the closest approach in
+       the middle of the turn (``overtaking_x340_k07_t16``: a 30 deg turn ordered at 120 s,
+       closest approach at 178 s, 18 deg reached by then).
     4. ``no_port_for_starboard_bow`` (Rule 17(c), Rule 19(d)(i)), when the target is on the
        starboard bow at ``first_time`` (relative bearing in [0, 90 deg]: forward of the
        starboard beam, Rule 19(d)(i)) and the own ship is
@@ -253,15 +265,16 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
     encounter = classify_encounter(ref_north[first], ref_east[first], ref_course[first],
                                    ref_speed[first], other_north[first], other_east[first],
                                    other_course[first], other_speed[first])
-    alteration = _cumulative_alteration(own_course[first:closest + 1])
+    to_end = _cumulative_alteration(own_course[first:])     # from first_time to the run's end
     if own_plan is not None:                     # measured from the planned course
-        alteration = alteration + float(angle_difference(own_course[first], ref_course[first]))
+        to_end = to_end + float(angle_difference(own_course[first], ref_course[first]))
+    speed0 = float(ref_speed[first])
+    reduction_to_end = (1.0 - own_speed[first:] / speed0) if speed0 > 0.0 else np.zeros(to_end.size)
+    samples = closest - first + 1                           # in the window
+    alteration, reduction = to_end[:samples], reduction_to_end[:samples]
     own_alteration = float(alteration[int(np.argmax(np.abs(alteration)))])
     significant_at = np.flatnonzero(np.abs(alteration) >= significant)
 
-    speed0 = float(ref_speed[first])
-    window_speed = own_speed[first:closest + 1]
-    reduction = (1.0 - window_speed / speed0) if speed0 > 0.0 else np.zeros(window_speed.size)
     acted_at = np.flatnonzero((np.abs(alteration) >= significant) | (reduction >= significant_speed))
 
     starboard_when_give_way = None
@@ -274,8 +287,10 @@ def assess_colregs(time, own_north, own_east, own_course, own_speed, other_north
     give_way_apparent = None
     if encounter in (Encounter.HEAD_ON, Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKING) \
             and acted_at.size:
-        give_way_apparent = bool(np.abs(alteration).max() >= apparent_alteration - 1e-9
-                                 or reduction.max() >= apparent_speed_reduction - SPEED_REACHED)
+        turned = np.abs(to_end[:_end_of_rise(np.abs(to_end), samples - 1) + 1]).max()
+        slowed = reduction_to_end[:_end_of_rise(reduction_to_end, samples - 1) + 1].max()
+        give_way_apparent = bool(turned >= apparent_alteration - 1e-9
+                                 or slowed >= apparent_speed_reduction - SPEED_REACHED)
 
     no_port_for_starboard_bow = None
     beta, _ = relative_bearings(ref_north[first], ref_east[first], ref_course[first],

@@ -549,3 +549,22 @@ def test_a_stand_on_ship_that_slows_early_did_not_stand_on_unless_released():
     assert kept.stood_on is True
     released = assess(slowed, PORT_CROSSER, release_time=100.0)       # the controller's release
     assert released.stood_on is True
+
+
+def _gradual_turn(at_s, to_deg, rate_deg_s=0.25):
+    """A course ramping from 0 at ``at_s`` to ``to_deg`` at ``rate_deg_s`` (a ship's turn)."""
+    return np.sign(to_deg) * np.clip((T - at_s) * rate_deg_s, 0.0, abs(to_deg))
+
+
+def test_a_give_way_turn_still_developing_at_the_closest_approach_is_measured_to_its_end():
+    """Overtaking a slower ship 0.5 nm ahead and 0.4 nm to starboard, the own ship turns away to
+    port; the range is smallest 47 s into the turn (12 deg of it), so the window (to the closest
+    approach) holds only part of it. Rule 8(b) asks whether the action is apparent to the other vessel, which
+    sees the whole turn (``overtaking_x340_k07_t16``: 30 deg ordered, 18 deg reached at the
+    closest approach)."""
+    slow_ahead = sail((0.5, 0.4), 0, 7)
+    for to, apparent in ((-30.0, True), (-20.0, False)):
+        a = assess(sail((0, 0), _gradual_turn(120, to), 14), slow_ahead)
+        assert a.encounter is Encounter.OVERTAKING
+        assert abs(a.own_alteration) < math.radians(15.0)     # the closest approach is mid-turn
+        assert a.give_way_apparent is apparent
