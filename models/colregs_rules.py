@@ -278,12 +278,19 @@ def avoidable_by_give_way(rel_north: np.ndarray, rel_east: np.ndarray, own_veloc
 
 def closing_manoeuvres(previous_course: np.ndarray, observed: np.ndarray,
                        situation: TrackedSituation, safe_distance: float, safe_time: float,
-                       weights: RiskWeights, rules: RuleParameters) -> np.ndarray:
+                       weights: RiskWeights, rules: RuleParameters,
+                       own_motion_then: tuple[float, float] | None = None) -> np.ndarray:
     """(K,) the targets seen to alter *towards* the own ship since the last decision.
 
     A closing manoeuvre: the target's course changed by at least ``closing_alteration`` since
     the previous decision, and its new course raises the collision risk of eq. (6) (Lisowski
-    2023) against the own ship's present motion above that of its old course. A give-way
+    2023) above that of its old course, from the present positions, against the own ship's
+    motion ``own_motion_then`` = (course, speed) at the previous decision (None: its present
+    motion). That is the motion the target saw when it manoeuvred: judged against the own
+    ship's new motion, a give-way turn made for its old one can read as closing. Measured
+    (docs/colregs_control.md, *What the target saw*): in ``multi_3_ho_cgw_otn`` seed 2 a
+    COLREG overtaker's give-way turn, made while the own ship turned away to port, was flagged;
+    on the 92 adversarial G runs collisions fell 3 -> 1. A give-way
     vessel's action (Rules 8, 16) and a stand-on vessel's last action (Rule 17(b)) lower the
     risk; a vessel that raises it by its own manoeuvre is not taking appropriate action (Rule
     17(a)(ii)) and may do it again. Only targets under way (:data:`NOT_UNDER_WAY`) and
@@ -303,9 +310,10 @@ def closing_manoeuvres(previous_course: np.ndarray, observed: np.ndarray,
     candidates = settled & (change >= rules.closing_alteration - 1e-9)
     if not candidates.any():
         return flags
+    own_course, own_speed = (s.own_course, s.own_speed) if own_motion_then is None else own_motion_then
     risks, tcpas = [], []
     for course in (s.target_course, previous):
-        dcpa, tcpa = cpa(s.own_north, s.own_east, s.own_speed, s.own_course, s.target_north,
+        dcpa, tcpa = cpa(s.own_north, s.own_east, own_speed, own_course, s.target_north,
                          s.target_east, s.target_speed, course)
         risks.append(collision_risk(dcpa, tcpa, s.ranges, safe_distance, safe_time, weights))
         tcpas.append(np.asarray(tcpa))

@@ -1252,6 +1252,8 @@ class GameController:
         self.next_decision_time = -math.inf
         self.last_decision: Decision | None = None
         self.targets: dict[int, TargetMemory] = {}
+        #: the own ship's (course, speed) at the last decision (what the targets saw then)
+        self.own_motion: tuple[float, float] | None = None
 
     def is_due(self, time: float) -> bool:
         """Whether a decision falls at ``time`` (tolerant to floating-point step accumulation)."""
@@ -1305,7 +1307,8 @@ class GameController:
         observed = np.array([m is not None and m.observed >= 2 for m in known])
         params = self.params
         seen = closing_manoeuvres(previous, observed, situation, params.safe_distance,
-                                  params.safe_time, params.weights, params.colregs)
+                                  params.safe_time, params.weights, params.colregs, self.own_motion)
+        self.own_motion = (float(situation.own_course), float(situation.own_speed))
         closing = seen | np.array([bool(m and m.closing) for m in known], dtype=bool)
         memory = {}
         for i, m, c, f in zip(ids, known, situation.target_course, closing):

@@ -119,6 +119,34 @@ def test_a_turn_onto_a_course_that_stops_the_approach_is_not_closing():
     assert flagged(350.0, towards)                  # the check can fail: 350 -> 330 deg closes
 
 
+def test_a_manoeuvre_is_judged_against_the_own_motion_the_target_saw():
+    """An 18-kn ship 2.5 nm on the starboard beam, on a collision course (300 deg, DCPA 0.02 nm)
+    with the own ship steering 000, turns to 330 deg: DCPA 1.39 nm, a turn away from the motion
+    it saw. Meanwhile the own ship came round to 320 deg; against that new motion the same turn
+    reads as closing. Judged against the own motion at the previous decision it is not; the
+    reverse turn, onto the old motion, is closing either way."""
+    north, east, speed = nm_to_m(0.5), nm_to_m(2.5), knots_to_mps(18.0)
+    then = (0.0, V)
+
+    def flagged(previous_deg, now_deg, own_motion_then):
+        situation = TrackedSituation(0.0, 0.0, V, math.radians(320.0), [north], [east], [speed],
+                                     [math.radians(now_deg)])
+        return bool(closing_manoeuvres(np.radians([previous_deg]), np.array([True]), situation, DS,
+                                       TS, RiskWeights(), RuleParameters(), own_motion_then)[0])
+    assert flagged(300.0, 330.0, None)              # the present motion's reading
+    assert not flagged(300.0, 330.0, then)
+    assert flagged(330.0, 300.0, then)              # the check can fail: a turn onto it closes
+
+
+def test_the_controller_remembers_its_own_motion_for_the_next_closing_test():
+    ctrl = GameController(ControllerParameters(rules="colregs", decision_period=60.0))
+    situation = TrackedSituation(0.0, 0.0, V, math.radians(15.0), [nm_to_m(3.0)], [nm_to_m(3.0)],
+                                 [V], [math.radians(225.0)])
+    assert ctrl.own_motion is None
+    ctrl.update(0.0, situation)
+    assert ctrl.own_motion == pytest.approx((math.radians(15.0), V))
+
+
 def test_a_ship_not_under_way_has_no_course_to_change():
     """A stationary object's course estimate is noise: a 75 deg jump of it is not closing."""
     rules = RuleParameters()
