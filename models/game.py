@@ -371,15 +371,28 @@ def acceptable_strategies(matrix: RiskMatrix, safe_distance: float, decision_hor
     return (~constraining | (dcpa >= required)).all(axis=1)
 
 
-def max_dcpa_strategy(matrix: RiskMatrix, decision_horizon: float, scope: str = "target") -> int:
+def max_dcpa_strategy(matrix: RiskMatrix, decision_horizon: float, scope: str = "target",
+                      keeping: RiskMatrix | None = None, tolerance: float = 0.0) -> int:
     """Row whose smallest DCPA over its constraining course-keeping pairs is largest.
 
     Pairs constrain as in :func:`acceptable_strategies` (:func:`constraining_pairs`); a row
     without constraining pairs counts as infinitely safe.
     Ties (within 1 m) go to the smaller alteration (rows ascend in alteration).
+
+    With ``keeping`` (the matrix before :func:`pursued` made some targets reply at every
+    period): of the rows within ``tolerance`` of the largest score, the one whose score on
+    ``keeping`` is largest, i.e. the safest if the ship seen to close now just holds its course.
+    Why: a pursuer faster than the own ship can force a close approach whatever it does, so the
+    pursuit prediction ranks the strategies by a few metres and the choice was blind to the
+    course the ship is actually on (``crossing_give_way_x315_k15_t20`` seed 2, random targets:
+    -10 deg at full speed held for 12 min on a predicted 0.1 nm, 0.314 nm passed).
     """
     worst = _keeping_worst_dcpa(matrix, decision_horizon, scope)
-    return _first_largest(worst, np.arange(worst.size), 1.0)
+    rows = np.arange(worst.size)
+    if keeping is None:
+        return _first_largest(worst, rows, 1.0)
+    near_best = rows[worst >= worst.max() - tolerance]
+    return _first_largest(_keeping_worst_dcpa(keeping, decision_horizon, scope), near_best, 1.0)
 
 
 def _worst_dcpa(dcpa: np.ndarray, tcpa: np.ndarray, decision_horizon: float,
@@ -790,8 +803,10 @@ def _held(matrix: RiskMatrix, params: ControllerParameters, chosen: int, chosen_
 
 
 def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: int, rows: np.ndarray,
-                     own: np.ndarray, candidates: np.ndarray) -> tuple[int, str]:
-    """The row the decision rule takes, and what took it (module docstring)."""
+                     own: np.ndarray, candidates: np.ndarray,
+                     keeping: RiskMatrix | None = None) -> tuple[int, str]:
+    """The row the decision rule takes, and what took it (module docstring); ``keeping``: the
+    matrix before the pursuit prediction, for max-dcpa's tie-break (:func:`max_dcpa_strategy`)."""
     scope = params.horizon_scope
     if level == 0:
         if params.selection == "min-deviation":
@@ -811,12 +826,13 @@ def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: in
                                         params.decision_period, params.safe_distance_margin,
                                         scope), "latest-conflict"
     if params.fallback == "max-dcpa":
-        return max_dcpa_strategy(matrix, params.decision_horizon, scope), "max-dcpa"
+        return max_dcpa_strategy(matrix, params.decision_horizon, scope, keeping,
+                                 params.colregs.closing_hysteresis), "max-dcpa"
     return pure_strategy(own, candidates), "game"
 
 
 def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None = None,
-           constraints: RuleConstraints | None = None) -> Decision:
+           constraints: RuleConstraints | None = None, keeping: RiskMatrix | None = None) -> Decision:
     """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4); ``previous`` is
     the row of the order in force (for the hysteresis of the fallback levels), None at the first.
 
@@ -824,14 +840,18 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     decision is first taken among the complying own strategies, on the matrix the rules assume
     (:func:`assumed_by_rules`); when none of them is acceptable even against course keeping,
     Rule 2(b): among all strategies, the acceptable ones that break the fewest rules.
+    ``keeping``: the matrix before the pursuit prediction (:func:`pursued`; None: there is
+    none), which breaks max-dcpa's near-ties (:func:`max_dcpa_strategy`).
     """
     if constraints is None:
-        return _choose(matrix, params, previous, matrix, None)
-    decision, set_aside = _complying_decision(matrix, params, previous, constraints)
+        return _choose(matrix, params, previous, matrix, None, keeping=keeping)
+    decision, set_aside = _complying_decision(matrix, params, previous, constraints, keeping)
     if set_aside and constraints.duty_conflict is not None:
-        decision, set_aside = _complying_decision(matrix, params, previous, constraints.duty_conflict)
+        decision, set_aside = _complying_decision(matrix, params, previous, constraints.duty_conflict,
+                                                  keeping)
     if set_aside:
-        departed = _choose(matrix, params, previous, matrix, None, constraints.broken_rules())
+        departed = _choose(matrix, params, previous, matrix, None, constraints.broken_rules(),
+                           keeping)
         in_force = constraints.duty_conflict if constraints.duty_conflict is not None else constraints
         kept = _kept_within_rules(matrix, params, previous, in_force, departed)
         decision, set_aside = (departed, True) if kept is None else (kept, False)
@@ -842,13 +862,15 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
 
 
 def _complying_decision(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
-                        constraints: RuleConstraints) -> tuple[Decision, bool]:
+                        constraints: RuleConstraints,
+                        keeping: RiskMatrix | None = None) -> tuple[Decision, bool]:
     """The decision among the strategies that comply with ``constraints``, on the matrix the
     rules assume, and whether it must set the rules aside (no complying strategy acceptable
     even against course keeping)."""
     complying = constraints.complying_rows
     assumed = assumed_by_rules(matrix, constraints)
-    decision = _choose(assumed, params, previous, matrix, complying)
+    keeping = None if keeping is None else assumed_by_rules(keeping, constraints)
+    decision = _choose(assumed, params, previous, matrix, complying, keeping=keeping)
     decision = _held_in_force(decision, params, constraints.held_row, assumed, matrix)
     return decision, decision.fallback_level == 2 or not complying[decision.strategy_index]
 
@@ -944,10 +966,10 @@ def assumed_by_rules(matrix: RiskMatrix, constraints: RuleConstraints) -> RiskMa
 
 def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
             reported: RiskMatrix, allowed: np.ndarray | None,
-            broken: np.ndarray | None = None) -> Decision:
+            broken: np.ndarray | None = None, keeping: RiskMatrix | None = None) -> Decision:
     """:func:`choose` on ``matrix`` among the ``allowed`` rows (all when None), preferring at
     each level the rows with the fewest ``broken`` rules; ``reported`` gives the predicted
-    DCPA/TCPA of the log."""
+    DCPA/TCPA of the log, ``keeping`` the matrix before the pursuit prediction."""
     keeping_only = params.course_keeping_only
     ds, margin, horizon = params.safe_distance, params.safe_distance_margin, params.decision_horizon
     scope = params.horizon_scope
@@ -966,7 +988,7 @@ def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | No
     solution = solver(game[rows])
     own = np.zeros(game.shape[0])
     own[rows] = solution.row_strategy
-    chosen, chosen_by = _chosen_strategy(matrix, params, level, rows, own, candidates)
+    chosen, chosen_by = _chosen_strategy(matrix, params, level, rows, own, candidates, keeping)
     if level > 0:
         chosen, chosen_by = _held(matrix, params, chosen, chosen_by, previous, candidates)
     column = int(np.argmax(game[chosen]))
@@ -1183,9 +1205,10 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
         held = held_row if held_row is not None else (previous if previous is not None else 0)
         closing = (np.zeros(situation.target_count, dtype=bool) if closing is None
                    else np.asarray(closing, dtype=bool))
+        keeping = None
         if params.algorithm == "G" and closing.any():
             routes = situation.target_course if route_courses is None else np.asarray(route_courses, float)
-            matrix = pursued(matrix, situation, params, np.flatnonzero(closing), routes)
+            keeping, matrix = matrix, pursued(matrix, situation, params, np.flatnonzero(closing), routes)
             # against a ship that re-aims, a new best reply every period is a zig-zag it
             # exploits: hold the order in force within closing_hysteresis of the best; and at
             # fallback (b) time-ordered's latest-conflict branch only postpones a conflict a
@@ -1200,7 +1223,8 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
                              fallback="max-dcpa" if params.fallback == "time-ordered" else params.fallback,
                              colregs=replace(params.colregs, departure_gain=0.0))
         decision = choose(matrix, params, previous,
-                          colregs_constraints(situation, params, matrix, held, closing, previous_encounters))
+                          colregs_constraints(situation, params, matrix, held, closing, previous_encounters),
+                          keeping)
         decision = replace(decision, closing=closing.copy())
     if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
         decision = replace(decision, speed_order=decision.speed_factor * situation.own_speed)

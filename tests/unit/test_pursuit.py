@@ -8,10 +8,10 @@ import pytest
 
 from navgame.models.behaviour import BehaviourParameters, ShipKinematics, risk_maximising_alteration
 from navgame.models.colregs_rules import RuleParameters, closing_manoeuvres
-from navgame.models.game import ControllerParameters, GameController, decide, pursued
+from navgame.models.game import ControllerParameters, GameController, decide, max_dcpa_strategy, pursued
 from navgame.models.kinematics import cpa, velocity
 from navgame.models.pursuit import pursuit_approach
-from navgame.models.risk import RiskWeights, TrackedSituation, collision_risk, risk_matrix
+from navgame.models.risk import RiskMatrix, RiskWeights, TrackedSituation, collision_risk, risk_matrix
 from navgame.models.strategies import strategy_set
 from navgame.models.units import knots_to_mps, nm_to_m
 
@@ -145,6 +145,27 @@ def test_the_controller_remembers_its_own_motion_for_the_next_closing_test():
     assert ctrl.own_motion is None
     ctrl.update(0.0, situation)
     assert ctrl.own_motion == pytest.approx((math.radians(15.0), V))
+
+
+def _one_target_matrix(dcpa_m):
+    """Three own strategies (-10, 0, +10 deg) against one target, course keeping only, every
+    approach 10 min ahead."""
+    dcpa = np.asarray(dcpa_m, float).reshape(3, 1, 1)
+    return RiskMatrix(risk=np.zeros_like(dcpa), dcpa=dcpa, tcpa=np.full_like(dcpa, 600.0),
+                      ranges=np.array([nm_to_m(3.0)]), own_alterations=np.radians([-10.0, 0.0, 10.0]),
+                      target_alterations=np.zeros(1), course_keeping_index=0)
+
+
+def test_max_dcpa_breaks_near_ties_of_the_pursuit_by_the_course_the_ship_is_on():
+    """Against a pursuer every strategy predicts a close approach (200, 150, 60 m): the pursuit
+    ranks them by metres. Of those within the tolerance of the best, the one safest if the ship
+    just holds its course (1500 m) is taken; outside the tolerance the pursuit decides."""
+    pursuit, keeping = _one_target_matrix([200.0, 150.0, 60.0]), _one_target_matrix([300.0, 1500.0, 900.0])
+    horizon = 1200.0
+    assert max_dcpa_strategy(pursuit, horizon) == 0
+    assert max_dcpa_strategy(pursuit, horizon, keeping=keeping, tolerance=nm_to_m(0.1)) == 1
+    assert max_dcpa_strategy(pursuit, horizon, keeping=keeping, tolerance=60.0) == 1
+    assert max_dcpa_strategy(pursuit, horizon, keeping=keeping, tolerance=10.0) == 0
 
 
 def test_a_ship_not_under_way_has_no_course_to_change():
