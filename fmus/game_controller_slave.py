@@ -107,7 +107,9 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
                                                "is closing (rad; Rule 17(a)(ii); 0 = off)"),
     ("closing_hysteresis", nm_to_m(0.1), "rules = colregs, G with a closing target: the order in "
                                          "force is kept while its predicted distance is within "
-                                         "this of the best (m)"),
+                                         "this of the best, and max-dcpa takes, of the strategies "
+                                         "within this of the best, the safest against course "
+                                         "keeping (m)"),
     ("departure_gain", nm_to_m(0.1), "rules = colregs: Rule 2(b) sets the rules aside only when "
                                      "that raises the smallest predicted distance by this much "
                                      "over the best complying strategy (m; 0 = any gain)"),

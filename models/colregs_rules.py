@@ -53,8 +53,9 @@ A target seen to *close* (:func:`closing_manoeuvres`: a course change of ``closi
 or more between decisions that raises eq. (6)'s risk against the own ship) releases a stand-on
 own ship at once: the give-way vessel is evidently not taking appropriate action, it is making
 things worse. G then predicts that target as replying at every period
-(:mod:`navgame.models.pursuit`, :func:`navgame.models.game.pursued`) and holds its order within
-``closing_hysteresis`` of the best.
+(:mod:`navgame.models.pursuit`, :func:`navgame.models.game.pursued`), holds its order within
+``closing_hysteresis`` of the best, and at max-dcpa breaks ties within it by the course-keeping
+DCPA (:func:`navgame.models.game.max_dcpa_strategy`).
 
 *Conflicting duties*: give way to one target and stand on for another not yet released. Keeping
 course and speed excludes giving way, and the Rules do not rank the two; the give-way duty comes
