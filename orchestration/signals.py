@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import os
 import signal
+import sys
 import threading
 import time
 from contextlib import contextmanager
@@ -84,6 +85,7 @@ class SignalPolicy:
         self.received_in: str | None = None
         self._in_phase = 0
         self._previous: dict | None = None
+        self._unraisable = None
 
     # -- installation ------------------------------------------------------------------------
     @property
@@ -97,12 +99,29 @@ class SignalPolicy:
         for sig in SIGNALS:
             previous[sig] = signal.signal(sig, self._handler)
         self._previous = previous
+        self._unraisable = sys.unraisablehook
+        sys.unraisablehook = self._unraisable_hook
         return True
 
     def _uninstall(self) -> None:
         for sig, old in (self._previous or {}).items():
             signal.signal(sig, old)
         self._previous = None
+        if getattr(self, "_unraisable", None) is not None:
+            sys.unraisablehook = self._unraisable
+            self._unraisable = None
+
+    def _unraisable_hook(self, unraisable) -> None:
+        """An :class:`Interrupted` raised by the handler while Python ran a callback that cannot
+        raise (a weakref or finaliser callback, e.g. importlib's module-lock one during an import
+        of the figure phase) is reported by Python as "Exception ignored" with a traceback and
+        the phase goes on. The signal is already recorded (:attr:`received`) and the handler has
+        left the phase in ``defer``, so the command ends with the signal's status and message
+        all the same: the report is noise, and is not printed. Anything else goes to the hook
+        that was there before."""
+        if isinstance(unraisable.exc_value, Interrupted):
+            return
+        (self._unraisable or sys.__unraisablehook__)(unraisable)
 
     def reset(self) -> None:
         """Forget a received signal (a new command in the same process, e.g. a test)."""

@@ -167,3 +167,35 @@ def test_an_interrupt_inside_an_extensions_import_is_still_an_interrupt(monkeypa
     monkeypatch.setattr(cli, "build_parser", other_failure)
     with pytest.raises(ImportError, match="a real import error"):
         cli.main(["run", "x.toml"])
+
+
+def test_an_interrupt_swallowed_by_a_callback_is_recorded_without_a_traceback(monkeypatch):
+    """A signal whose Interrupted lands in a callback Python cannot raise from (here a weakref
+    callback, in CI importlib's module-lock one) goes to ``sys.unraisablehook``, which prints
+    "Exception ignored" and a traceback. Within a phase the policy keeps that report back (the
+    signal is recorded and the command ends with its status all the same); another exception
+    from such a callback still reaches the hook that was there, and so does an Interrupted
+    outside any phase."""
+    import gc
+    import weakref
+
+    reported = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: reported.append(type(u.exc_value).__name__))
+
+    class Thing:
+        pass
+
+    def collect(raised):
+        thing = Thing()
+        ref = weakref.ref(thing, lambda _: (_ for _ in ()).throw(raised))
+        del thing
+        gc.collect()
+        return ref
+
+    policy = SignalPolicy()
+    with policy.phase("figure", "abort"):
+        collect(Interrupted("SIGTERM", "figure"))
+        collect(ValueError("a real fault"))
+    assert reported == ["ValueError"]
+    collect(Interrupted("SIGTERM", "figure"))
+    assert reported == ["ValueError", "Interrupted"]
