@@ -385,7 +385,7 @@ def max_dcpa_strategy(matrix: RiskMatrix, decision_horizon: float, scope: str = 
     Why: a pursuer faster than the own ship can force a close approach whatever it does, so the
     pursuit prediction ranks the strategies by a few metres and the choice was blind to the
     course the ship is actually on (``crossing_give_way_x315_k15_t20`` seed 2, random targets:
-    -10 deg at full speed held for 12 min on a predicted 0.1 nm, 0.314 nm passed).
+    -10 deg at full speed held for 11 min on a predicted 0.1 nm, 0.314 nm passed).
     """
     worst = _keeping_worst_dcpa(matrix, decision_horizon, scope)
     rows = np.arange(worst.size)
