@@ -18,7 +18,7 @@ from ..files import atomic_write_text
 from .figures import ALGORITHM_COLOURS, new_figure, save_figure
 
 __all__ = ["CHECKS", "FIGURES", "PORT_CHECKS", "aggregate", "aggregate_table", "compliance_oracle_table", "findings",
-           "no_port_keeps_clear", "oracle_table", "paired", "runs_csv",
+           "no_port_keeps_clear", "oracle_table", "passing_bound_table", "paired", "runs_csv",
            "table_csv", "write_figures", "write_report"]
 
 CHECKS = (("starboard_when_give_way", "give-way: starboard"),
@@ -358,6 +358,69 @@ def oracle_table(records, oracles, behaviours, algorithms, clear_start: set | No
     return rows
 
 
+#: The behaviour whose targets move as the passing bound assumes (constant velocity).
+BOUND_BEHAVIOUR = "keep-course"
+
+
+def passing_bound_table(records, bounds: dict, safe_distance_nm: float, algorithms,
+                        clear_start: set | None = None) -> list[dict]:
+    """Per algorithm, with course-keeping targets: the D_s violations in the situations some
+    own manoeuvre could keep clear and in those none can (``bounds``: situation -> the most any
+    own-ship path keeps, nm, :func:`navgame.orchestration.studies.oracle.passing_bound_nm`).
+
+    >>> runs = [{"situation": s, "behaviour": "keep-course", "algorithm": "G", "seed": seed,
+    ...          "complete": True, "min_distance_nm": d, "ds_violations": int(d < 1.0)}
+    ...         for s, seed, d in (("a", 1, 0.9), ("a", 2, 1.1), ("b", 1, 0.8), ("b", 2, 0.9))]
+    >>> row, = passing_bound_table(runs, {"a": 1.2, "b": 0.95}, 1.0, ["G"])
+    >>> row["situations_unclearable"], row["violations_clearable"], row["runs_clearable"]
+    (1, 1, 2)
+    >>> row["violation_rate_clearable_seed_min"], row["violation_rate_clearable_seed_max"]
+    (0.0, 1.0)
+    """
+    names = {s for s in bounds if clear_start is None or s in clear_start}
+    unclearable = sorted(s for s in names if bounds[s] < safe_distance_nm)
+    rows = []
+    for algorithm in algorithms:
+        runs = [r for r in _complete(records) if r["behaviour"] == BOUND_BEHAVIOUR
+                and r["algorithm"] == algorithm and r["situation"] in names]
+        if not runs:
+            continue
+        clearable = [r for r in runs if r["situation"] not in unclearable]
+        beyond = [r for r in runs if r["situation"] in unclearable]
+        per_seed = [_rate(r["ds_violations"] > 0 for r in clearable if r.get("seed", 1) == seed)
+                    for seed in sorted({r.get("seed", 1) for r in clearable})]
+        rows.append({"behaviour": BOUND_BEHAVIOUR, "algorithm": algorithm,
+                     "situations": len({r["situation"] for r in runs}),
+                     "situations_unclearable": len({r["situation"] for r in beyond}),
+                     "violations_clearable": sum(r["ds_violations"] > 0 for r in clearable),
+                     "runs_clearable": len(clearable),
+                     "violation_rate_clearable": _rate(r["ds_violations"] > 0 for r in clearable),
+                     "violation_rate_clearable_seed_min": min(per_seed, default=math.nan),
+                     "violation_rate_clearable_seed_max": max(per_seed, default=math.nan),
+                     "violations_unclearable": sum(r["ds_violations"] > 0 for r in beyond),
+                     "runs_unclearable": len(beyond),
+                     "unclearable": [f"{s} ({bounds[s]:.3f} nm)" for s in unclearable
+                                     if any(r["situation"] == s for r in beyond)]})
+    return rows
+
+
+def _passing_bound_lines(rows) -> list[str]:
+    lines = ["| behaviour | algorithm | situations (clear start) | no manoeuvre keeps D_s | "
+             "D_s violated where some manoeuvre could keep it (seed spread) | where none can |",
+             "|---|---|---|---|---|---|"]
+    for o in rows:
+        lines.append(f"| {o['behaviour']} | {o['algorithm']} | {o['situations']} | "
+                     f"{o['situations_unclearable']} | {o['violations_clearable']} of {o['runs_clearable']}, "
+                     f"{_pct(o['violation_rate_clearable'])} ({_pct(o['violation_rate_clearable_seed_min'])}–"
+                     f"{_pct(o['violation_rate_clearable_seed_max'])}) | "
+                     f"{o['violations_unclearable']} of {o['runs_unclearable']} |")
+    named = sorted({s for o in rows for s in o["unclearable"]})
+    if named:
+        lines += ["", "Situations no manoeuvre of the own ship keeps clear (the bound from the "
+                  "oracle's start): " + "; ".join(f"`{s}`" for s in named) + "."]
+    return lines
+
+
 #: The COLREG checks a turn to port fails, whose failures the no-port oracle can excuse.
 PORT_CHECKS = ("starboard_when_give_way", "no_port_for_starboard_bow", "no_port_for_port_side")
 
@@ -510,6 +573,20 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
         lines += _oracle_lines(oracle_rows)
         atomic_write_text(out / "oracle.csv", table_csv([{k: v for k, v in o.items() if k != "controller_faults"}
                                                           for o in oracle_rows]))
+    bounds = meta.get("passing_bound_nm")
+    bound_rows = [] if bounds is None else passing_bound_table(records, bounds, safe, algorithms, clear_start)
+    if bound_rows:
+        lines += ["", "## What no manoeuvre can keep clear (course-keeping targets)", "",
+                  "For each situation, the most any path of the own ship keeps from targets that "
+                  "keep course and speed, the own ship at most at its initial speed, free to turn "
+                  "and change speed at once, from the oracle's start at t = "
+                  f"{meta.get('passing_bound_start_s', 0.0):g} s (`navgame.models.reachability`: exact "
+                  "for one target, an upper bound for several; the ship's own turning and speed "
+                  "dynamics only lower it). Where it is below D_s, no controller and no action "
+                  "space keeps the situation clear: only the other ship can.", ""]
+        lines += _passing_bound_lines(bound_rows)
+        atomic_write_text(out / "passing_bound.csv", table_csv(
+            [{k: v for k, v in o.items() if k != "unclearable"} for o in bound_rows]))
     compliance_rows = compliance_oracle_table(records, oracles, behaviours, algorithms, clear_start)
     if compliance_rows:
         lines += ["", "## Turns to port: the controller's fault or Rule 2(b)", "",

@@ -47,7 +47,7 @@ from ..scenario.model import SEED_LIMIT, scenario_from_dict
 from ..scenario.wiring import CONTROLLER, OWN
 from . import store
 from .dask_sweep import DEFAULT_RETRIES, Task, run_sweep_tasks
-from .oracle import ORACLE_FORMAT, ORACLE_MODULES, oracle_record, oracle_run_id
+from .oracle import ORACLE_FORMAT, ORACLE_MODULES, oracle_record, oracle_run_id, passing_bound_nm
 
 __all__ = ["ALGORITHMS", "COLLISION_DISTANCE_NM", "ENGINES", "RUN_FORMAT", "RUN_MODULES",
            "benchmark_scenario", "BenchmarkConfig", "BenchmarkResult", "BenchmarkRun",
@@ -429,7 +429,10 @@ def run_benchmark(situations, out: str | Path, config: BenchmarkConfig | None = 
             "wall_time_s": round(wall, 2),
             "families": sorted({s.family for s in situations}),
             "initial_min_range_nm": {s.name: min(t["distance_nm"] for t in s.data["targets"])
-                                     for s in situations}}
+                                     for s in situations},
+            "passing_bound_start_s": config.oracle_start_time,
+            "passing_bound_nm": {s.name: passing_bound_nm(s.data, config.oracle_start_time)
+                                 for s in situations}}
     from ..reports.benchmark import write_report
     with store.writing_report(out, f"every one of the {len(ordered)} finished runs"):
         write_report(out, ordered, meta, list(oracles.values()))

@@ -61,9 +61,11 @@ from typing import Sequence
 
 import numpy as np
 
+from navgame.models.kinematics import position_from_range_bearing, velocity
 from navgame.models.metrics import closest_approaches_held
+from navgame.models.reachability import best_passing_distance_all
 from navgame.models.strategies import StrategySet, strategy_set
-from navgame.models.units import m_to_nm, nm_to_m
+from navgame.models.units import deg_to_rad, knots_to_mps, m_to_nm, nm_to_m
 
 from ..cosim.structure import Probe, SystemDescription
 from ..errors import InvalidInputError, SimulationError
@@ -72,7 +74,7 @@ from ..scenario.wiring import BEHAVIOUR_SUFFIX, behaviour_parameters, system_fro
 from . import store
 
 __all__ = ["ORACLE_ENGINE", "ORACLE_FORMAT", "ORACLE_MODULES", "OracleResult", "oracle_distance",
-           "oracle_record", "oracle_run_id", "oracle_scenario", "oracle_strategies", "oracle_systems"]
+           "oracle_record", "oracle_run_id", "passing_bound_nm", "oracle_scenario", "oracle_strategies", "oracle_systems"]
 
 #: ``format`` of an oracle run record (:func:`oracle_record`).
 ORACLE_FORMAT = "navgame-benchmark-oracle-1"
@@ -329,3 +331,34 @@ def oracle_record(situation_name: str, behaviour: str, scenario_data: dict, stra
         "candidates": len(result.alterations),
         "wall_time_s": round(time.perf_counter() - start, 3),
     }
+
+
+def passing_bound_nm(scenario_data: dict, start_time_s: float = 0.0) -> float:
+    """The most any manoeuvre of the own ship from ``start_time_s`` on can keep from the
+    targets of a scenario dict that keep their course and speed (nm): every ship dead-reckoned
+    to ``start_time_s``, then :func:`navgame.models.reachability.best_passing_distance_all`
+    with the own ship at most at its initial speed (the colregs action space's 100 % level;
+    its turns and speed changes taken as instant, so a real ship reaches less).
+
+    Below D_s, no controller and no action space keeps the situation clear: only the other
+    ship can. ``inf`` without targets.
+
+    >>> round(passing_bound_nm({"own_ship": {"speed_kn": 12.0, "course_deg": 0.0},
+    ...     "targets": [{"speed_kn": 18.0, "course_deg": 0.0, "distance_nm": 1.5,
+    ...                  "bearing_deg": 180.0}]}), 6)
+    1.0
+    """
+    own = scenario_data["own_ship"]
+    own_speed = knots_to_mps(float(own["speed_kn"]))
+    own_vn, own_ve = velocity(own_speed, deg_to_rad(float(own["course_deg"])))
+    rel_n, rel_e, vn, ve = [], [], [], []
+    for target in scenario_data.get("targets", []):
+        north, east = position_from_range_bearing(nm_to_m(float(target["distance_nm"])),
+                                                  deg_to_rad(float(target["bearing_deg"])))
+        t_vn, t_ve = velocity(knots_to_mps(float(target["speed_kn"])),
+                              deg_to_rad(float(target["course_deg"])))
+        rel_n.append(float(north) + (float(t_vn) - float(own_vn)) * start_time_s)
+        rel_e.append(float(east) + (float(t_ve) - float(own_ve)) * start_time_s)
+        vn.append(float(t_vn))
+        ve.append(float(t_ve))
+    return float(m_to_nm(best_passing_distance_all(rel_n, rel_e, vn, ve, own_speed)))

@@ -61,6 +61,21 @@ def test_the_oracle_splits_the_violations_between_controller_and_action_space(be
         assert o["keeps_clear"] == (o["best_min_distance_nm"] >= 1.0)
 
 
+def test_no_oracle_candidate_keeps_more_than_the_passing_bound(benchmark_dir):
+    # the bound (any own path, instant turns) caps what the oracle's real turns reach against
+    # course-keeping targets; the report counts the violations on either side of it
+    out, _ = benchmark_dir
+    meta = json.loads((out / "benchmark.json").read_text())
+    bounds = meta["passing_bound_nm"]
+    kept = [json.loads(p.read_text()) for p in (out / "oracle").glob("*__keep-course.json")]
+    assert kept and all(o["best_min_distance_nm"] <= bounds[o["situation"]] + 1e-9 for o in kept)
+    rows = list(csv.DictReader((out / "passing_bound.csv").open()))
+    assert {r["algorithm"] for r in rows} == {"G", "NG"}
+    for r in rows:
+        assert int(r["runs_clearable"]) + int(r["runs_unclearable"]) > 0
+    assert "## What no manoeuvre can keep clear (course-keeping targets)" in (out / "BENCHMARK.md").read_text()
+
+
 def test_run_records_hold_the_metrics_and_the_behaviours_acted(benchmark_dir):
     out, _ = benchmark_dir
     records = [json.loads(p.read_text()) for p in sorted((out / "runs").glob("*.json"))]

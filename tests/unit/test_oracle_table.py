@@ -60,3 +60,20 @@ def test_a_port_turn_is_the_controllers_fault_only_where_a_no_port_strategy_keep
     assert starboard["controller_faults"] == ["b (seed 1)"]
     # the article's controllers (no -colregs space) get no rows
     assert compliance_oracle_table(runs, [needs_port], ("keep-course",), ("G",)) == []
+
+
+def test_violations_where_no_manoeuvre_can_keep_d_s_are_counted_apart():
+    from navgame.orchestration.reports.benchmark import passing_bound_table
+    runs = [_run("a", "G", "keep-course", 1, True), _run("a", "G", "keep-course", 2, False),
+            _run("b", "G", "keep-course", 1, True), _run("b", "G", "keep-course", 2, True),
+            _run("c", "G", "keep-course", 1, True),       # starts inside D_s: left out
+            _run("a", "G", "colregs", 1, True)]           # targets that react: not the bound's
+    bounds = {"a": 1.4, "b": 0.93, "c": 2.0}
+    (row,) = passing_bound_table(runs, bounds, 1.0, ["G"], clear_start={"a", "b"})
+    assert (row["situations"], row["situations_unclearable"]) == (2, 1)
+    assert (row["violations_clearable"], row["runs_clearable"]) == (1, 2)
+    assert (row["violations_unclearable"], row["runs_unclearable"]) == (2, 2)
+    assert row["unclearable"] == ["b (0.930 nm)"]
+    # the same runs with b's bound above D_s: every violation is counted against the controller
+    (row,) = passing_bound_table(runs, {**bounds, "b": 1.01}, 1.0, ["G"], clear_start={"a", "b"})
+    assert (row["situations_unclearable"], row["violations_clearable"], row["runs_clearable"]) == (0, 3, 4)
