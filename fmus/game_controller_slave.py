@@ -26,7 +26,7 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``target_min_speed``/``target_speed_step``, ``speed_cost``, ``reference_speed``,
   ``speed_change_rate``, and ``rules`` (Integer: 0 = article, 1 = colregs) with the Rules'
   ``head_on_sector``, ``overtaking_sector``, ``apparent_alteration``,
-  ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost``,
+  ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost``, ``plan_hysteresis``,
   ``release_lookahead``, ``closing_alteration``, ``closing_hysteresis`` and ``departure_gain``.
 * outputs ``course_order``, ``speed_order`` (m/s; -1 = no order: connect it to the
   ShipDynamics ``speed_order``, which then keeps its speed), ``course_alteration`` (rad),
@@ -113,6 +113,9 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
     ("departure_gain", nm_to_m(0.1), "rules = colregs: Rule 2(b) sets the rules aside only when "
                                      "that raises the smallest predicted distance by this much "
                                      "over the best complying strategy (m; 0 = any gain)"),
+    ("plan_hysteresis", nm_to_m(0.01), "rules = colregs: the order in force stays acceptable while "
+                                       "its predicted distances keep D_s + margin minus this (a new "
+                                       "strategy needs D_s + margin) (m; Rule 8(b))"),
 )
 PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time": "s",
                    "decision_period": "s",
@@ -122,6 +125,7 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
                    "overtaking_sector": "rad", "apparent_alteration": "rad",
                    "stand_on_release_range": "m", "hold_cost": "rad", "release_lookahead": "s",
                    "closing_alteration": "rad", "closing_hysteresis": "m", "departure_gain": "m",
+                   "plan_hysteresis": "m",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),

@@ -32,7 +32,12 @@ no risk of collision    anything                               keeps course and 
 Rule 8(b) also says that "a succession of small alterations of course and/or speed should be
 avoided": with the ``min-deviation`` selection, a decision keeps the order in force while it
 still complies and keeps D_s and its manoeuvre cost is within ``hold_cost`` (30°) of the
-cheapest such strategy's (:func:`navgame.models.game.choose`, ``chosen_by = "held"``).
+cheapest such strategy's (:func:`navgame.models.game.choose`, ``chosen_by = "held"``). The
+order in force also stays *acceptable* while its predicted distances keep ``D_s + margin −
+plan_hysteresis`` (0.01 nm; a new strategy needs ``D_s + margin``): with the ARPA's estimates
+moving by metres between decisions, a plan on the margin's edge was dropped and taken up again
+(``multi_3_starboard`` seed 3 with course-keeping targets: +40°, half speed, +60°, half speed,
++40°, −40° in six decisions, 0.981 nm; held, 1.084 nm; docs/colregs_control.md).
 
 *Release* (Rule 17(a)(ii) and (b)): a stand-on own ship may act once the give-way vessel is
 evidently not acting. navgame releases it shortly before the last moment at which its own
@@ -111,6 +116,7 @@ class RuleParameters:
     closing_alteration: float = math.radians(10.0)
     closing_hysteresis: float = nm_to_m(0.1)
     departure_gain: float = nm_to_m(0.1)
+    plan_hysteresis: float = nm_to_m(0.01)
 
     def __post_init__(self):
         for name in ("head_on_sector", "overtaking_sector"):
@@ -131,6 +137,8 @@ class RuleParameters:
             raise ValueError(f"closing_hysteresis = {self.closing_hysteresis!r} m must be finite and >= 0")
         if not (math.isfinite(self.departure_gain) and self.departure_gain >= 0.0):
             raise ValueError(f"departure_gain = {self.departure_gain!r} m must be finite and >= 0")
+        if not (math.isfinite(self.plan_hysteresis) and self.plan_hysteresis >= 0.0):
+            raise ValueError(f"plan_hysteresis = {self.plan_hysteresis!r} m must be finite and >= 0")
         if not (math.isfinite(self.closing_alteration) and 0.0 <= self.closing_alteration <= math.pi):
             raise ValueError(f"closing_alteration = {self.closing_alteration!r} rad must be in [0, pi]"
                              " (0: off)")

@@ -656,7 +656,8 @@ class ControllerParameters:
                                    real["apparent_alteration"], real["apparent_speed_reduction"],
                                    real["stand_on_release_range"], real["hold_cost"],
                                    real["release_lookahead"], real["closing_alteration"],
-                                   real["closing_hysteresis"], real["departure_gain"]),
+                                   real["closing_hysteresis"], real["departure_gain"],
+                                   real["plan_hysteresis"]),
             safe_distance=real["safe_distance"], safe_distance_margin=real["safe_distance_margin"],
             safe_time=real["safe_time"],
             weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
@@ -678,7 +679,8 @@ FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max
                         "reference_speed", "speed_change_rate", "head_on_sector",
                         "overtaking_sector", "apparent_alteration", "apparent_speed_reduction",
                         "stand_on_release_range", "hold_cost", "release_lookahead",
-                        "closing_alteration", "closing_hysteresis", "departure_gain")
+                        "closing_alteration", "closing_hysteresis", "departure_gain",
+                        "plan_hysteresis")
 
 
 def flat_code(name: str, choice: str) -> int:
@@ -964,6 +966,26 @@ def assumed_by_rules(matrix: RiskMatrix, constraints: RuleConstraints) -> RiskMa
                    dcpa=np.where(ignored | unconstrained, np.inf, dcpa))
 
 
+def _plan_kept_acceptable(matrix: RiskMatrix, params: ControllerParameters, previous: int,
+                          acceptable_keeping: np.ndarray, acceptable_all: np.ndarray
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """The acceptable sets with the order in force (row ``previous``) also acceptable while its
+    predicted distances keep ``D_s + margin − plan_hysteresis`` (a new row needs ``D_s +
+    margin``; :mod:`navgame.models.colregs_rules`, Rule 8(b)): hysteresis at the edge of the
+    acceptable set, where metres of ARPA estimate moved a plan out of it and back."""
+    ds, horizon, scope = params.safe_distance, params.decision_horizon, params.horizon_scope
+    margin = params.safe_distance_margin - params.colregs.plan_hysteresis
+    row = slice(previous, previous + 1)
+    held = replace(matrix, dcpa=matrix.dcpa[row], tcpa=matrix.tcpa[row], risk=matrix.risk[row])
+    keeping, every = acceptable_keeping.copy(), acceptable_all.copy()
+    keeping[previous] |= bool(acceptable_strategies(held, ds, horizon, True, margin, scope)[0])
+    if params.course_keeping_only:
+        every = keeping
+    else:
+        every[previous] |= bool(acceptable_strategies(held, ds, horizon, False, margin, scope)[0])
+    return keeping, every
+
+
 def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
             reported: RiskMatrix, allowed: np.ndarray | None,
             broken: np.ndarray | None = None, keeping: RiskMatrix | None = None) -> Decision:
@@ -976,6 +998,9 @@ def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | No
     acceptable_keeping = acceptable_strategies(matrix, ds, horizon, True, margin, scope)
     acceptable_all = (acceptable_keeping if keeping_only else acceptable_strategies(
         matrix, ds, horizon, False, margin, scope))
+    if previous is not None and params.rules == "colregs" and params.colregs.plan_hysteresis > 0.0:
+        acceptable_keeping, acceptable_all = _plan_kept_acceptable(
+            matrix, params, previous, acceptable_keeping, acceptable_all)
     if allowed is not None:
         acceptable_keeping, acceptable_all = acceptable_keeping & allowed, acceptable_all & allowed
     if broken is not None:

@@ -186,6 +186,9 @@ class Control(_Strict):
     #: Rule 2(b) sets the rules aside only when that raises the smallest predicted distance
     #: by this much over the best complying strategy (nm); 0 = for any gain
     departure_gain_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
+    #: the order in force stays acceptable while its predicted distances keep D_s + margin
+    #: minus this (nm; a new strategy needs D_s + margin)
+    plan_hysteresis_nm: Annotated[float, Field(ge=0.0, le=1.0)] = 0.01
     selection: Literal[SELECTIONS] = "min-deviation"
     #: fallback (b), nothing safe against course keeping: "latest-conflict" (default), "max-dcpa"
     #: or "game" (the article read literally); docs/architecture.md §4, navgame.models.game

@@ -151,6 +151,7 @@ def controller_parameters(scenario: Scenario) -> dict:
         "closing_alteration": deg_to_rad(c.closing_alteration_deg),
         "closing_hysteresis": nm_to_m(c.closing_hysteresis_nm),
         "departure_gain": nm_to_m(c.departure_gain_nm),
+        "plan_hysteresis": nm_to_m(c.plan_hysteresis_nm),
         "safe_distance": nm_to_m(c.safe_distance_nm),
         "safe_distance_margin": nm_to_m(c.safe_distance_margin_nm),
         "safe_time": minutes_to_s(c.safe_time_min),

@@ -133,12 +133,35 @@ def test_the_controller_holds_the_order_in_force_as_stand_on_vessel():
 
 
 @pytest.mark.parametrize("field,value", [("head_on_sector", -0.1), ("apparent_speed_reduction", 1.5),
-                                         ("stand_on_release_range", float("nan"))])
+                                         ("stand_on_release_range", float("nan")),
+                                         ("plan_hysteresis", -1.0)])
 def test_rule_parameters_are_validated(field, value):
     with pytest.raises(ValueError, match=field):
         RuleParameters(**{field: value})
     with pytest.raises(ValueError, match="rules"):
         ControllerParameters(rules="imo")
+
+
+@pytest.mark.parametrize("algorithm", ["G", "NG"])
+def test_the_order_in_force_stays_acceptable_within_the_plan_hysteresis(algorithm):
+    # give way to a crossing ship; then raise the margin until the chosen strategy's predicted
+    # DCPA is 5 m short of D_s + margin: a new plan is refused there, the plan in force is not
+    target = [(12, 270, 5.0, 45)]
+    first = _decide(target, "colregs", algorithm, safe_distance_margin=0.0)
+    row = first.strategy_index
+    assert row != 0 and not first.rules_set_aside
+    margin = float(np.min(first.predicted_dcpa)) - nm_to_m(1.0) + 5.0
+
+    def again(previous, hysteresis):
+        params = ControllerParameters(algorithm=algorithm, strategies=COLREGS, rules="colregs",
+                                      reference_speed=OWN_SPEED, safe_distance_margin=margin,
+                                      colregs=RuleParameters(plan_hysteresis=hysteresis))
+        return decide(_situation(target), params, previous=previous).strategy_index
+
+    assert again(row, 10.0) == row              # held: 5 m inside the 10-m hysteresis
+    assert again(row, 0.0) != row               # without it the plan is dropped
+    assert again(row, 4.0) != row               # and beyond it
+    assert again(None, 10.0) != row             # a strategy not in force needs the whole margin
 
 
 def test_an_overtaking_encounter_stays_overtaking_until_past_and_clear():
