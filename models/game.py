@@ -975,14 +975,13 @@ def _plan_kept_acceptable(matrix: RiskMatrix, params: ControllerParameters, prev
     acceptable set, where metres of ARPA estimate moved a plan out of it and back."""
     ds, horizon, scope = params.safe_distance, params.decision_horizon, params.horizon_scope
     margin = params.safe_distance_margin - params.colregs.plan_hysteresis
-    row = slice(previous, previous + 1)
-    held = replace(matrix, dcpa=matrix.dcpa[row], tcpa=matrix.tcpa[row], risk=matrix.risk[row])
+    # on the whole matrix: which pairs constrain depends on the route's row (horizon_scope)
     keeping, every = acceptable_keeping.copy(), acceptable_all.copy()
-    keeping[previous] |= bool(acceptable_strategies(held, ds, horizon, True, margin, scope)[0])
+    keeping[previous] |= bool(acceptable_strategies(matrix, ds, horizon, True, margin, scope)[previous])
     if params.course_keeping_only:
         every = keeping
     else:
-        every[previous] |= bool(acceptable_strategies(held, ds, horizon, False, margin, scope)[0])
+        every[previous] |= bool(acceptable_strategies(matrix, ds, horizon, False, margin, scope)[previous])
     return keeping, every
 
 

@@ -295,3 +295,25 @@ def test_rule_2b_departs_from_the_rules_only_for_a_real_gain_in_distance():
         assert decision.rules_set_aside and _deg(decision) < 0.0
     with pytest.raises(ValueError, match="departure_gain"):
         RuleParameters(departure_gain=-1.0)
+
+
+def test_the_held_plans_hysteresis_keeps_the_route_deciding_which_targets_constrain():
+    """horizon_scope = "target": a target the route meets within the horizon constrains every
+    strategy, however late that strategy meets it. A plan in force that only postpones the
+    approach (DCPA 500 m, 25 min ahead; the route meets it in 10 min) stays unacceptable
+    under the hysteresis: judged on its own row alone it escaped the horizon."""
+    from navgame.models.game import _plan_kept_acceptable
+    from navgame.models.risk import RiskMatrix
+    dcpa = np.array([0.0, 500.0]).reshape(2, 1, 1)
+    matrix = RiskMatrix(risk=np.zeros_like(dcpa), dcpa=dcpa, tcpa=np.array([600.0, 1500.0]).reshape(2, 1, 1),
+                        ranges=np.array([nm_to_m(3.0)]), own_alterations=np.radians([0.0, 60.0]),
+                        target_alterations=np.zeros(1), course_keeping_index=0)
+    params = ControllerParameters(algorithm="NG", rules="colregs", decision_horizon=1200.0,
+                                  safe_distance_margin=nm_to_m(0.05))
+    none = np.zeros(2, dtype=bool)
+    keeping, every = _plan_kept_acceptable(matrix, params, 1, none, none)
+    assert not keeping[1] and not every[1]
+    # and the same plan 1 m short of D_s + margin, inside the hysteresis, is kept
+    matrix.dcpa[1] = nm_to_m(1.05) - 1.0
+    keeping, every = _plan_kept_acceptable(matrix, params, 1, none, none)
+    assert keeping[1] and every[1]
