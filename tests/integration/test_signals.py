@@ -29,6 +29,8 @@ FRACTIONS = (0.0, 0.5)
 STATUS = {signal.SIGINT: 130, signal.SIGTERM: 143}
 #: Phases shorter than this (s) may end before a signal sent from outside arrives.
 HIT_REQUIRED_S = 0.05
+#: further tries, at its start, of a phase that lasts HIT_REQUIRED_S or more and no signal hit
+RETRIES = 4
 
 
 def _scenario(tmp_path: Path) -> Path:
@@ -120,25 +122,38 @@ def test_a_signal_at_any_moment_of_a_run_loses_nothing(tmp_path):
     durations = _calibrate(scenario, tmp_path)
     hits: dict[str, Counter] = {s.name: Counter() for s in STATUS}
     tried = 0
+
+    def signal_during(sig, phase, fraction, attempt=0):
+        nonlocal tried
+        tried += 1
+        work = tmp_path / f"{sig.name}_{phase}_{fraction}_{attempt}"
+        work.mkdir()
+        out, trace = work / "out", work / "trace"
+        proc = _launch(scenario, out, trace)
+        deadline = time.monotonic() + 300
+        while proc.poll() is None and not _phase_started(trace, phase):
+            assert time.monotonic() < deadline
+            time.sleep(0.001)
+        if proc.poll() is None:
+            time.sleep(fraction * durations[phase])
+            proc.send_signal(sig)
+        _, stderr = proc.communicate(timeout=300)
+        hit = _signal_phase(trace)
+        hits[sig.name][hit or "after the end"] += 1
+        check_invariant(proc.returncode, stderr, out, sig, hit)
+
     for sig in STATUS:
         for phase in PHASES:
             for fraction in FRACTIONS:
-                tried += 1
-                work = tmp_path / f"{sig.name}_{phase}_{fraction}"
-                work.mkdir()
-                out, trace = work / "out", work / "trace"
-                proc = _launch(scenario, out, trace)
-                deadline = time.monotonic() + 300
-                while proc.poll() is None and not _phase_started(trace, phase):
-                    assert time.monotonic() < deadline
-                    time.sleep(0.001)
-                if proc.poll() is None:
-                    time.sleep(fraction * durations[phase])
-                    proc.send_signal(sig)
-                _, stderr = proc.communicate(timeout=300)
-                hit = _signal_phase(trace)
-                hits[sig.name][hit or "after the end"] += 1
-                check_invariant(proc.returncode, stderr, out, sig, hit)
+                signal_during(sig, phase, fraction)
+    # a phase of a few tens of ms can end before the signal arrives on a loaded machine (CI on
+    # 60e03dc: 'exit', 61 ms, missed twice): try it again at its start before judging coverage
+    for sig in STATUS:
+        for phase, duration in durations.items():
+            for attempt in range(1, RETRIES + 1):
+                if duration < HIT_REQUIRED_S or hits[sig.name][phase] >= 1:
+                    break
+                signal_during(sig, phase, 0.0, attempt)
     print(f"\nphase durations (s): {({p: round(d, 3) for p, d in durations.items()})}")
     print(f"{tried} moments tried; phase hit per signal: {({s: dict(c) for s, c in hits.items()})}")
     for phase, duration in durations.items():
