@@ -506,6 +506,11 @@ def _oracle_start(oracles) -> str:
     return "/".join(f"{t:g}" for t in sorted({float(o.get("start_time_s", 0.0)) for o in oracles}))
 
 
+def _write_rows_csv(path: Path, rows, listed: str) -> None:
+    """A report table's rows as CSV, without its ``listed`` column (a list of run names)."""
+    atomic_write_text(path, table_csv([{k: v for k, v in o.items() if k != listed} for o in rows]))
+
+
 def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
     """``table.csv``, ``runs.csv``, the figures and ``BENCHMARK.md`` in ``out``."""
     out = Path(out)
@@ -571,8 +576,7 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
                   "cannot is the action space's (constant alterations only: a smarter sequence might "
                   "still do better, so this counts the action space's share generously).", ""]
         lines += _oracle_lines(oracle_rows)
-        atomic_write_text(out / "oracle.csv", table_csv([{k: v for k, v in o.items() if k != "controller_faults"}
-                                                          for o in oracle_rows]))
+        _write_rows_csv(out / "oracle.csv", oracle_rows, "controller_faults")
     bounds = meta.get("passing_bound_nm")
     bound_rows = [] if bounds is None else passing_bound_table(records, bounds, safe, algorithms, clear_start)
     if bound_rows:
@@ -585,8 +589,7 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
                   "dynamics only lower it). Where it is below D_s, no controller and no action "
                   "space keeps the situation clear: only the other ship can.", ""]
         lines += _passing_bound_lines(bound_rows)
-        atomic_write_text(out / "passing_bound.csv", table_csv(
-            [{k: v for k, v in o.items() if k != "unclearable"} for o in bound_rows]))
+        _write_rows_csv(out / "passing_bound.csv", bound_rows, "unclearable")
     compliance_rows = compliance_oracle_table(records, oracles, behaviours, algorithms, clear_start)
     if compliance_rows:
         lines += ["", "## Turns to port: the controller's fault or Rule 2(b)", "",
@@ -597,8 +600,7 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
                   "not needed to keep D_s; where none does, safety may have required it (Rule 2(b)), "
                   "though a smarter sequence of actions might still have complied.", ""]
         lines += _compliance_oracle_lines(compliance_rows)
-        atomic_write_text(out / "compliance_oracle.csv", table_csv(
-            [{k: v for k, v in o.items() if k != "controller_faults"} for o in compliance_rows]))
+        _write_rows_csv(out / "compliance_oracle.csv", compliance_rows, "controller_faults")
     lines += ["", "COLREG checks are of the own ship towards each target whose encounter was assessed "
               "(risk of collision within the assessment range; `navgame.models.compliance.assess_colregs`): "
               "rate passed of applicable.", "",
