@@ -21,6 +21,13 @@ def register(sub) -> None:
     experiment.add_argument("--max-targets", type=positive_int, default=DEFAULT_MAX_TARGETS)
     experiment.add_argument("--fmu-dir", default=None)
     experiment.add_argument("--no-progress", action="store_true")
+    experiment.add_argument("--seeds", default="1-5",
+                            help="seeds, e.g. 1-5 (default) or 1,2,7: every run is repeated per seed "
+                                 "(one realisation of the ARPA noise each), the tables and verdicts "
+                                 "give the spread")
+    experiment.add_argument("--no-free-choices", action="store_true",
+                            help="do not re-run NG, G and the article's reading at the other decision "
+                                 "horizon and safe-distance margin (the verdict table's free choices)")
     experiment.add_argument("--control", action="append", default=[], metavar="KEY=VALUE",
                             help="override a [control] key of the scenario for every run, e.g. "
                                  "decision_horizon_min=30 (repeatable; VALUE is TOML)")
@@ -31,9 +38,12 @@ def cmd_experiment(args) -> int:
     """Run the paper experiment into ``--out``: 0, or 3 when a run is incomplete."""
     from ..scenario.overrides import parse_control_overrides
     from ..studies.paper import run_paper_experiment
+    from ..studies.seeds import parse_seeds
     overrides = parse_control_overrides(args.control)
+    seeds = parse_seeds(args.seeds)
     rows = run_paper_experiment(args.out, scenario_path=args.scenario, workers=args.workers,
-                                control_overrides=overrides,
+                                control_overrides=overrides, seeds=seeds,
+                                free_choices=not args.no_free_choices,
                                 engine=args.engine, fmu_dir=args.fmu_dir, capacity=args.max_targets,
                                 progress=progress_wanted(args))
     failed = [r["run"] for r in rows if not r["complete"]]

@@ -45,11 +45,12 @@ def encounter_limits(recording: Recording, target_names: list[str], margin_nm: f
 
 def draw_trajectories(ax, recording: Recording, target_names: list[str], safe_distance_nm: float,
                       colour: str = "tab:blue", label: str = "own ship", show_targets: bool = True,
-                      linestyle: str = "-"):
-    """Own track, target tracks and D_s circles around the targets at their closest approach."""
+                      linestyle: str = "-", linewidth: float = 1.8, alpha: float = 1.0):
+    """Own track, target tracks and D_s circles around the targets at their closest approach
+    (``show_targets=False``: the own track alone, e.g. the other seeds drawn faint)."""
     own_n = m_to_nm(recording.column(f"{OWN}.north"))
     own_e = m_to_nm(recording.column(f"{OWN}.east"))
-    ax.plot(own_e, own_n, color=colour, lw=1.8, label=label, ls=linestyle)
+    ax.plot(own_e, own_n, color=colour, lw=linewidth, label=label, ls=linestyle, alpha=alpha)
     ax.plot(own_e[0], own_n[0], "o", color=colour, ms=4)
     if not show_targets:
         return

@@ -35,18 +35,19 @@ def _stats(values) -> tuple[float, float, float]:
 
 
 def spread_table(records) -> list[dict]:
-    """One row per (strategy set, variant) in the order the records came."""
+    """One row per (strategy set, variant, free choice: ``""`` for none) in the order the
+    records came."""
     cells: dict[tuple, list[dict]] = {}
     for r in records:
-        cells.setdefault((r["strategy_set"], *_variant(r)), []).append(r)
+        cells.setdefault((r["strategy_set"], *_variant(r), r.get("choice", "")), []).append(r)
     rows = []
-    for (strategy_set, algorithm, selection, rule), runs in cells.items():
+    for (strategy_set, algorithm, selection, rule, choice), runs in cells.items():
         done = [r for r in runs if r.get("complete") and r.get("min_distance_nm") is not None]
         dmin = _stats(r["min_distance_nm"] for r in done)
         dev = _stats(abs(r["final_deviation_nm"]) for r in done if r.get("final_deviation_nm") is not None)
         worst = min(done, key=lambda r: r["min_distance_nm"]) if done else None
         rows.append({"strategy_set": strategy_set, "algorithm": algorithm, "selection": selection,
-                     "rule": rule, "runs": len(runs), "complete": len(done),
+                     "rule": rule, "choice": choice, "runs": len(runs), "complete": len(done),
                      "runs_violating": sum(r["ds_violations"] > 0 for r in done),
                      "targets_violated": sum(r["ds_violations"] for r in done),
                      "min_distance_min_nm": dmin[0], "min_distance_median_nm": dmin[1],

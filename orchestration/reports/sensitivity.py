@@ -24,7 +24,7 @@ from ..files import atomic_write_text
 from .figures import new_figure, save_figure
 
 __all__ = ["AXES_RANGE", "FIGURES", "NEAR_COLLISION_NM", "PERMISSIBLE", "READINGS", "REQUIREMENT",
-           "SYMBOLS", "SYMLOG_ABOVE", "UNITS", "ZERO", "claims", "conclusion_angular",
+           "SYMBOLS", "SYMLOG_ABOVE", "UNITS", "ZERO", "claims", "colliding_runs", "linear_ratio", "safety", "conclusion_angular",
            "conclusion_speed", "conclusion_strategies", "conclusion_trend", "curve",
            "halving_error", "notes", "requirement", "size", "slopes", "strategy_counts",
            "symmetric_magnitude", "value_at", "write_figures", "write_report", "write_reproduction"]
@@ -214,8 +214,22 @@ def conclusion_strategies(rows, key: str) -> dict:
             "verdict": verdict, "falls": falls, "rises": rises, "means": per_component}
 
 
+#: A static ratio within this (relative) of :func:`linear_ratio` is the linear law's, not a finding.
+LINEAR_TOLERANCE = 0.1
+
+
+def linear_ratio(component: str) -> float:
+    """The requirement ratio of a sensitivity proportional to the error: required / permissible
+    (0.4 for every component of the article). The static reading is such a law: one decision on
+    the initial situation, whose game value Q moves smoothly with a small error, so its ratio is
+    0.4 by construction and cannot test the article's requirement."""
+    return REQUIREMENT[component] / PERMISSIBLE[component]
+
+
 def requirement(rows, component: str, key: str) -> dict:
-    """Does measuring within REQUIREMENT halve the sensitivity at PERMISSIBLE?"""
+    """Does measuring within REQUIREMENT halve the sensitivity at PERMISSIBLE? For the static
+    reading, a ratio that is the linear law's (:func:`linear_ratio`) is said to hold by
+    construction rather than to reproduce the article."""
     at_req = symmetric_magnitude(rows, component, REQUIREMENT[component], key)
     at_perm = symmetric_magnitude(rows, component, PERMISSIBLE[component], key)
     unit = UNITS[component]
@@ -226,6 +240,9 @@ def requirement(rows, component: str, key: str) -> dict:
     else:
         ratio = at_req / at_perm
         verdict = "reproduces" if ratio <= 0.5 + 1e-9 else "does not reproduce"
+        if key == "s_static" and abs(ratio / linear_ratio(component) - 1.0) <= LINEAR_TOLERANCE:
+            verdict = (f"holds by construction (s proportional to the error gives "
+                       f"{linear_ratio(component):.2f} whatever the model)")
     half = halving_error(rows, component, key)
     return {"claim": f"|delta {SYMBOLS[component]}| <= {REQUIREMENT[component]:g} {unit} halves the "
                      f"sensitivity at {PERMISSIBLE[component]:g} {unit}",
@@ -246,6 +263,38 @@ def claims(rows, key: str) -> list[dict]:
     present = {r["component"] for r in rows}
     out += [requirement(rows, c, key) for c in REQUIREMENT if c in present]
     return out
+
+
+def colliding_runs(records: dict[str, dict]) -> set[str]:
+    """Run ids of the runs that pass a target closer than :data:`NEAR_COLLISION_NM`."""
+    return {rid for rid, rec in records.items() if _finite(rec.get("min_distance_nm"))
+            and rec["min_distance_nm"] < NEAR_COLLISION_NM}
+
+
+def without_colliding(rows, records: dict[str, dict]) -> list[dict]:
+    """The rows whose run and whose error-free run of the same set both stay clear of
+    :data:`NEAR_COLLISION_NM` (a collision's risk is not a sensitivity to a sensor error)."""
+    bad = colliding_runs(records)
+    bad_sets = {records[rid].get("strategy_set") for rid in bad if records[rid].get("component") is None}
+    return [r for r in rows if r["run_id"] not in bad and r.get("strategy_set") not in bad_sets]
+
+
+def safety(records: dict[str, dict], safe_distance_nm: float) -> dict:
+    """How safe the sweep's runs were: per strategy set, runs, runs passing a target closer than
+    D_s, runs closer than :data:`NEAR_COLLISION_NM`, and the smallest distance."""
+    per_set: dict[str, dict] = {}
+    for rec in records.values():
+        cell = per_set.setdefault(rec.get("strategy_set"), {"runs": 0, "violating": 0, "colliding": 0,
+                                                              "smallest": math.inf})
+        cell["runs"] += 1
+        d = rec.get("min_distance_nm")
+        if _finite(d):
+            cell["violating"] += d < safe_distance_nm
+            cell["colliding"] += d < NEAR_COLLISION_NM
+            cell["smallest"] = min(cell["smallest"], d)
+    total = {k: sum(c[k] for c in per_set.values()) for k in ("runs", "violating", "colliding")}
+    total["smallest"] = min((c["smallest"] for c in per_set.values()), default=math.nan)
+    return {"total": total, "per_set": dict(sorted(per_set.items()))}
 
 
 # -- figures -------------------------------------------------------------------------------------
@@ -313,9 +362,30 @@ def _invocation(i: dict) -> str:
             f"{where}, wall time {i['wall_time_s']:.0f} s.")
 
 
-def write_reproduction(out: Path, rows, meta: dict, notes: list[str] | None = None) -> Path:
-    """``REPRODUCTION_sensitivity.md``: set-up, the claims beside both readings, the tables."""
+def _safety_lines(records: dict[str, dict], safe_distance_nm: float) -> list[str]:
+    result = safety(records, safe_distance_nm)
+    t = result["total"]
+    lines = ["## Safety of the runs", "",
+             f"Of {t['runs']} closed-loop runs, **{t['violating']}** pass a target closer than D_s = "
+             f"{safe_distance_nm:g} nm and **{t['colliding']}** closer than {NEAR_COLLISION_NM:g} nm "
+             f"(collisions); smallest distance {_fmt_nm(t['smallest'])}.", "",
+             "| set | runs | < D_s | < 0.1 nm | smallest distance (nm) |", "|---|---|---|---|---|"]
+    lines += [f"| {name} | {c['runs']} | {c['violating']} | {c['colliding']} | {_fmt_nm(c['smallest'])} |"
+              for name, c in result["per_set"].items()]
+    return lines + [""]
+
+
+def _fmt_nm(x) -> str:
+    return "n/a" if not _finite(x) else f"{x:.3f} nm"
+
+
+def write_reproduction(out: Path, rows, meta: dict, notes: list[str] | None = None,
+                       records: dict[str, dict] | None = None) -> Path:
+    """``REPRODUCTION_sensitivity.md``: set-up, the runs' safety, the claims beside both
+    readings (the dynamic one also without the runs that collide), the tables."""
     static, dynamic = claims(rows, "s_static"), claims(rows, "s_dynamic")
+    clean = without_colliding(rows, records or {})
+    dynamic_clean = claims(clean, "s_dynamic")
     lines = [
         "# Reproduction of Lisowski 2023, §4.2: sensitivity of safe control "
         "(generated by `navgame sensitivity`)", "",
@@ -333,16 +403,22 @@ def write_reproduction(out: Path, rows, meta: dict, notes: list[str] | None = No
         "**dynamic**: r is the largest true eq. (6) risk met over a closed-loop run with the error "
         "injected as an ArpaTracker bias (D_s, t_s: the controller's parameter), against the "
         "error-free run.", "",
+        *(_safety_lines(records, meta["safe_distance_nm"]) if records else []),
         "## The article's conclusions and accuracy requirements beside the measurements", "",
-        "| claim (§4.2) | static: measured | static | dynamic: measured | dynamic |",
-        "|---|---|---|---|---|"]
-    for s, d in zip(static, dynamic):
-        cells = [s["claim"], s["measured"], f"**{s['verdict']}**", d["measured"], f"**{d['verdict']}**"]
+        f"The last column drops the points whose run, or whose set's error-free run, collides "
+        f"(< {NEAR_COLLISION_NM:g} nm): {len(rows) - len(clean)} of {len(rows)} points.", "",
+        "| claim (§4.2) | static: measured | static | dynamic: measured | dynamic | dynamic without colliding runs |",
+        "|---|---|---|---|---|---|"]
+    for s, d, dc in zip(static, dynamic, dynamic_clean):
+        cells = [s["claim"], s["measured"], f"**{s['verdict']}**", d["measured"], f"**{d['verdict']}**",
+                 f"**{dc['verdict']}**"]
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     lines += ["", "Verdicts: a trend reproduces when its sign agrees for every n (a majority is "
               "said so); the angular claim when the largest sensitivity is angular and the angular "
               "mean exceeds the linear one; a requirement when mean |s| at the required error is at "
-              "most half of mean |s| at the permissible one.", ""]
+              "most half of mean |s| at the permissible one. A static requirement ratio within "
+              f"{LINEAR_TOLERANCE:.0%} of required / permissible is what any s proportional to the "
+              "error gives, so it is said to hold by construction, not to reproduce.", ""]
     if notes:
         lines += ["## Why (reading the measurements)", ""] + [f"- {n}" for n in notes] + [""]
     lines += ["## s_dynamic by component, error and n", ""] + _table(rows, "s_dynamic")
@@ -358,7 +434,7 @@ def write_reproduction(out: Path, rows, meta: dict, notes: list[str] | None = No
 def write_report(out: Path, rows, records: dict[str, dict], meta: dict) -> None:
     """Figures and the reproduction report of a finished (or partly finished) sweep."""
     write_figures(out, rows)
-    write_reproduction(out, rows, meta, notes(rows, records, meta["safe_distance_nm"]))
+    write_reproduction(out, rows, meta, notes(rows, records, meta["safe_distance_nm"]), records)
 
 
 #: A pass closer than this (nm) is reported as a near-collision.

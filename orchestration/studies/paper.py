@@ -1,10 +1,16 @@
-"""``navgame experiment paper``: the article's §4.1 experiment.
+"""``navgame experiment paper``: the article's §4.1 experiment, over seeds.
 
-Table 1 x strategy sets A-E x {NG, G} (G with both selection rules), each run a full
-co-simulation (15 ShipDynamics, ArpaTracker, GameController) in its own folder, run in parallel
-processes. Writes ``results.csv``, one figure per set like the article's Figures 4-8 (NG green,
-G red), a figure of final deviation against the number of strategies, and ``REPRODUCTION.md``
-that sets each of the article's claims beside what was measured.
+Table 1 x strategy sets A-E x {NG, G} (G with both selection rules and both decision rules) x
+seeds (each seed one realisation of the ARPA noise), each run a full co-simulation
+(15 ShipDynamics, ArpaTracker, GameController) in its own folder, run in parallel processes.
+The headline variants (NG, navgame's default G, and the article's reading, ``min-risk`` among
+the acceptable strategies under the article's rule) are run again at the other value of each
+free choice a verdict may hang on (:func:`alternative_choices`: the decision horizon and the
+safe-distance margin). Writes ``results.csv`` (one row per run, with its seed and choice), one
+figure per set like the article's Figures 4-8 (NG green, G red; the median run drawn, the other
+seeds faint), a figure of final deviation against the number of strategies with the spread,
+and ``REPRODUCTION.md`` with the spread tables and the verdicts
+(:mod:`navgame.orchestration.reports.paper_verdicts`).
 
 Resuming: each finished run leaves a record ``runs/<name>.json`` (:mod:`.store`, with the
 fingerprint of its scenario, settings and code), and ``experiment.json`` names the experiment's
@@ -36,7 +42,8 @@ from ..scenario.overrides import with_control_overrides
 from ..signals import POLICY, Interrupted
 from . import store
 
-__all__ = ["ARTICLE_CONTROL", "PAPER_RUN_FORMAT", "RESULT_COLUMNS", "RULES", "VARIANT_NAMES", "VARIANTS", "paper_runs", "PaperRun",
+__all__ = ["ARTICLE_CONTROL", "DEFAULT_SEEDS", "HEADLINE_VARIANTS", "PAPER_RUN_FORMAT", "RESULT_COLUMNS",
+           "RULES", "VARIANT_NAMES", "VARIANTS", "alternative_choices", "paper_runs", "PaperRun",
            "run_paper_experiment"]
 
 #: The decision rules compared: navgame's defaults, and the article read literally (the game
@@ -52,33 +59,70 @@ VARIANTS = (("NG", "min-deviation", "navgame"), ("G", "min-deviation", "navgame"
 #: short names of the variants (``navgame seeds --variants``)
 VARIANT_NAMES = {"NG": VARIANTS[0], "G": VARIANTS[1], "G-min-risk": VARIANTS[2],
                  "G-article": VARIANTS[3], "G-article-min-risk": VARIANTS[4]}
+#: The variants whose verdicts are also measured at the other value of each free choice: NG,
+#: navgame's default G, and the article's reading (min-risk among the acceptable strategies,
+#: the article's rule read literally when none is acceptable).
+HEADLINE_VARIANTS = (VARIANTS[0], VARIANTS[1], VARIANTS[4])
+#: Seeds of ``navgame experiment paper`` (and ``make paper``): five realisations of the ARPA
+#: noise show the spread of every verdict and, with the reruns of the free choices, take
+#: 275 runs, about 15 minutes on two workers here.
+DEFAULT_SEEDS = (1, 2, 3, 4, 5)
+#: Short names of the free choices in run names.
+CHOICE_TAGS = {"decision_horizon_min": "h", "safe_distance_margin_nm": "m"}
 #: Format of a paper run's record (``runs/<name>.json``).
-PAPER_RUN_FORMAT = "navgame-paper-run-1"
+PAPER_RUN_FORMAT = "navgame-paper-run-2"
 #: What a paper run's result depends on besides models/ and fmus/ (import names).
 PAPER_RUN_MODULES = store.RUN_MODULES + ("navgame.orchestration.studies.paper",)
-RESULT_COLUMNS = ("run", "strategy_set", "n_strategies", "algorithm", "selection", "rule", "complete",
+RESULT_COLUMNS = ("run", "strategy_set", "n_strategies", "algorithm", "selection", "rule", "seed",
+                  "choice", "complete",
                   "final_deviation_nm", "min_distance_nm", "ds_violations", "decisions",
                   "back_on_course", "all_targets_clear", "sim_time_s", "wall_time_s")
 
 
+def alternative_choices(control) -> tuple[tuple[str, float], ...]:
+    """The free choices a verdict may hang on, each at its other value: ``(key, value)``.
+
+    The decision horizon (20 min, the library and benchmark default, against the Table 1
+    scenario's 30; 30 when the scenario itself uses 20) and the margin on D_s for predicted
+    CPAs (none against the scenario's 0.05 nm; 0.05 nm when the scenario has none): both are
+    navgame's choices, not the article's (docs/architecture.md, table of decisions 1 and 2)."""
+    horizon = 30.0 if control.decision_horizon_min == 20 else 20.0
+    margin = 0.05 if control.safe_distance_margin_nm == 0 else 0.0
+    return (("decision_horizon_min", horizon), ("safe_distance_margin_nm", margin))
+
+
+def choice_label(choice: tuple) -> str:
+    """``"decision_horizon_min=20"`` for a choice, ``""`` for the scenario's own settings."""
+    return ",".join(f"{key}={value:g}" for key, value in choice)
+
+
 @dataclass(frozen=True)
 class PaperRun:
-    """One run of the experiment: a strategy set under one algorithm, selection rule and rule set."""
+    """One run of the experiment: a strategy set under one algorithm, selection rule and rule
+    set, one seed, and the scenario's settings or one free choice changed (``choice``)."""
 
     strategy_set: str
     algorithm: str
     selection: str
     rule: str = "navgame"
+    seed: int = 1
+    choice: tuple = ()
 
     @property
     def name(self) -> str:
         suffix = "" if self.rule == "navgame" else f"_{self.rule}"
-        return f"{self.strategy_set}_{self.algorithm}_{self.selection}{suffix}"
+        suffix += "".join(f"_{CHOICE_TAGS.get(key, key)}{value:g}" for key, value in self.choice)
+        return f"{self.strategy_set}_{self.algorithm}_{self.selection}{suffix}_s{self.seed}"
 
 
-def paper_runs(variants=VARIANTS, sets=tuple(STRATEGY_SETS)) -> list[PaperRun]:
-    """Every (strategy set, variant) run of the experiment."""
-    return [PaperRun(s, *variant) for s in sets for variant in variants]
+def paper_runs(variants=VARIANTS, sets=tuple(STRATEGY_SETS), seeds=(1,), choices=(),
+               choice_variants=HEADLINE_VARIANTS) -> list[PaperRun]:
+    """Every (strategy set, variant, seed) run of the experiment, then each of ``choices``
+    (``(key, value)`` pairs, :func:`alternative_choices`) for ``choice_variants``."""
+    runs = [PaperRun(s, *variant, seed=seed) for s in sets for variant in variants for seed in seeds]
+    runs += [PaperRun(s, *variant, seed=seed, choice=(choice,)) for choice in choices
+             for s in sets for variant in choice_variants for seed in seeds]
+    return runs
 
 
 def _run_one(scenario_path: str, spec: PaperRun, out: str, engine: str, fmu_dir: str | None,
@@ -91,8 +135,9 @@ def _run_one(scenario_path: str, spec: PaperRun, out: str, engine: str, fmu_dir:
     scenario = with_control_overrides(load_scenario(scenario_path), control_overrides)
     if spec.rule == "article":
         scenario = with_control_overrides(scenario, ARTICLE_CONTROL, "the article's rule")
-    scenario = apply_overrides(scenario, algorithm=spec.algorithm,
-                               strategy_set=spec.strategy_set, selection=spec.selection)
+    scenario = with_control_overrides(scenario, dict(spec.choice), f"the free choice {choice_label(spec.choice)}")
+    scenario = apply_overrides(scenario, algorithm=spec.algorithm, strategy_set=spec.strategy_set,
+                               selection=spec.selection, seed=spec.seed)
     options = RunOptions(engine=engine, capacity=capacity, fmu_dir=fmu_dir, progress=False)
     summary, recording = run_scenario(scenario, Path(scenario_path).stem, out, options, overwrite=True)
     whole = not recording.interrupted_by and not recording.extra.get("skipped")
@@ -138,9 +183,14 @@ def _open_experiment_dir(out: Path, identity: dict) -> None:
 def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = None,
                          workers: int = 2, engine: str = "fmu", fmu_dir: str | None = None,
                          capacity: int = 20, progress: bool = True, specs: list[PaperRun] | None = None,
-                         control_overrides: dict | None = None) -> list[dict]:
+                         control_overrides: dict | None = None, seeds: tuple[int, ...] | None = None,
+                         free_choices: bool = True) -> list[dict]:
     """Run every variant into ``out/runs/<name>`` and write the tables, figures and report;
-    finished runs of the same experiment already in ``out`` are reused (module docstring)."""
+    finished runs of the same experiment already in ``out`` are reused (module docstring).
+
+    ``seeds``: default the scenario's own seed; ``free_choices``: also run the headline
+    variants at the other value of each choice of :func:`alternative_choices`. ``specs``, when
+    given, replaces both."""
     from ..cosim.fmu_cache import ensure_fmus
     from ..files import prepare_output_dir
     scenario_path = Path(scenario_path or packaged_scenario("lisowski2023_table1.toml"))
@@ -149,7 +199,8 @@ def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = 
     if scenario.control is None:
         raise InvalidInputError(f"{scenario_path}: the paper experiment needs a [control] table")
     out = Path(out)
-    specs = specs or paper_runs()
+    seeds = tuple(seeds or (scenario.simulation.seed,))
+    specs = specs or paper_runs(seeds=seeds, choices=alternative_choices(scenario.control) if free_choices else ())
     identity = _identity(scenario, control_overrides, engine, capacity, specs)
     _open_experiment_dir(out, identity)
     prepare_output_dir(out, produced=())          # writable, before anything runs
@@ -169,8 +220,8 @@ def run_paper_experiment(out: str | Path, *, scenario_path: str | Path | None = 
         rows += _run_pending(pending, runs_dir, expected, scenario_path, engine, fmu_dir, capacity,
                              control_overrides, workers, progress, total=len(specs))
     wall = time.perf_counter() - start
-    rows.sort(key=lambda r: (r["strategy_set"], r["algorithm"] != "NG", RULES.index(r["rule"]),
-                             r["selection"]))
+    rows.sort(key=lambda r: (r["choice"], r["strategy_set"], r["algorithm"] != "NG", RULES.index(r["rule"]),
+                             r["selection"], r["seed"]))
     from ..reports.paper import write_figures, write_reproduction
     with store.writing_report(out, f"every one of the {len(rows)} runs"):
         atomic_write_text(out / "results.csv", _csv(rows))
@@ -232,7 +283,8 @@ def _run_pending(pending: list[PaperRun], runs_dir: Path, expected: dict, scenar
 def _row(spec: PaperRun, summary: dict) -> dict:
     return {"run": spec.name, "strategy_set": spec.strategy_set,
             "n_strategies": STRATEGY_SETS[spec.strategy_set].strategy_count, "algorithm": spec.algorithm,
-            "selection": spec.selection, "rule": spec.rule, "complete": summary["complete"],
+            "selection": spec.selection, "rule": spec.rule, "seed": spec.seed,
+            "choice": choice_label(spec.choice), "complete": summary["complete"],
             "final_deviation_nm": summary["final_deviation_nm"],
             "min_distance_nm": summary["min_distance_nm"], "ds_violations": summary["ds_violations"],
             "decisions": summary["decisions"], "sim_time_s": summary["sim_time_s"],

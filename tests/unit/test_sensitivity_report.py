@@ -5,7 +5,8 @@ import pytest
 
 from navgame.orchestration.reports.sensitivity import (claims, conclusion_angular, conclusion_speed,
                                                        conclusion_strategies, conclusion_trend, halving_error,
-                                                       notes, requirement, write_figures, write_reproduction)
+                                                       notes, requirement, safety, without_colliding,
+                                                       write_figures, write_reproduction)
 from navgame.orchestration.studies.sensitivity import AXES
 
 COUNTS = (5, 6, 7, 16, 38)
@@ -85,7 +86,7 @@ def test_report_and_figures_are_written(tmp_path):
     text = write_reproduction(tmp_path, rows, meta, ["a note"]).read_text()
     assert len(claims(rows, "s_static")) == 11
     table = [line for line in text.splitlines() if line.startswith("| sensitivity is greatest")]
-    assert len(table) == 1 and table[0].count(" | ") == 4        # pipes inside cells escaped
+    assert len(table) == 1 and table[0].count(" | ") == 5        # pipes inside cells escaped
     assert "**reproduces**" in text and "- a note" in text and "wall time 12 s" in text
 
 
@@ -109,3 +110,43 @@ def test_notes_state_what_the_runs_show():
     assert "1 runs pass a target closer than 0.1 nm" in text and "D_s +75 %" in text
     assert "target(s) 11" in text
     assert f"n = 5: {len([r for r in measured if r['n'] == 5]) - zeros // 5} of " in text
+
+
+def test_static_requirement_of_a_linear_law_holds_by_construction_and_a_curved_one_is_tested():
+    rows = sweep(linear)
+    r = requirement(rows, "V0", "s_static")
+    assert r["ratio"] == pytest.approx(0.4) and r["verdict"].startswith("holds by construction")
+    # the dynamic reading of the same numbers is a finding (a closed loop need not be linear)
+    assert requirement(rows, "V0", "s_dynamic")["verdict"] == "reproduces"
+    # a static law curved enough to leave the linear ratio is tested, both ways
+    quadratic = requirement(sweep(lambda c, d, n: d * d), "V0", "s_static")
+    assert quadratic["ratio"] == pytest.approx(0.16) and quadratic["verdict"] == "reproduces"
+    root = requirement(sweep(lambda c, d, n: abs(d) ** 0.25), "V0", "s_static")
+    assert root["ratio"] == pytest.approx(0.4 ** 0.25) and root["verdict"] == "does not reproduce"
+
+
+def test_safety_counts_and_the_dynamic_reading_without_colliding_runs(tmp_path):
+    rows = sweep(linear)
+    for r in rows:
+        r["strategy_set"] = {5: "A", 6: "B", 7: "C", 16: "D", 38: "E"}[r["n"]]
+    collided = next(r for r in rows if r["component"] == "Vk" and r["n"] == 16 and r["delta"] > 0)
+    records = {r["run_id"]: {"strategy_set": r["strategy_set"], "component": r["component"],
+                             "delta": r["delta"], "min_distance_nm": 1.2} for r in rows}
+    records[collided["run_id"]]["min_distance_nm"] = 0.05
+    records[rows[1]["run_id"]]["min_distance_nm"] = 0.9
+    result = safety(records, 1.0)
+    assert result["total"]["runs"] == len(records)
+    assert (result["total"]["violating"], result["total"]["colliding"]) == (2, 1)
+    assert result["per_set"]["D"]["colliding"] == 1 and result["total"]["smallest"] == 0.05
+    kept = without_colliding(rows, records)
+    assert len(kept) == len(rows) - 1 and collided not in kept
+    # an error-free run that collides removes its whole set
+    baseline = next(r for r in rows if r["n"] == 5 and r["delta"] == 0)
+    records[baseline["run_id"]].update(component=None, min_distance_nm=0.01)
+    assert all(r["strategy_set"] != "A" for r in without_colliding(rows, records))
+    meta = {"scenario": "t.toml", "title": "T", "seed": 1, "safe_distance_nm": 1.0,
+            "decision_period_s": 60.0, "stop_time_s": 600.0, "noise": False, "engine": "inprocess",
+            "runs": len(records), "invocations": []}
+    text = write_reproduction(tmp_path, rows, meta, records=records).read_text()
+    assert "**3** pass a target closer than D_s = 1 nm and **2** closer than 0.1 nm" in text
+    assert "dynamic without colliding runs" in text
