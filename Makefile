@@ -1,11 +1,13 @@
 # navgame: the two set-up-and-run commands of the README.
 #   make paper   - create the environment, install, build the FMUs, run the article's experiment
+#                  (over SEEDS, default 1-5: make paper SEEDS=1-20 for a wider spread)
 #   make test    - create the environment, install, build the FMUs, run the whole test suite
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 NAVGAME := $(VENV)/bin/navgame
 OUT ?= results
+SEEDS ?= 1-5
 STAMP := $(shell date +%Y%m%d-%H%M%S)
 
 .PHONY: paper demo test fmus benchmarks encounter-benchmark clean
@@ -20,7 +22,7 @@ fmus: $(VENV)/.installed
 	$(NAVGAME) build-fmus --out build/fmus
 
 paper: fmus
-	$(NAVGAME) experiment paper --fmu-dir build/fmus --out $(OUT)/paper-$(STAMP)
+	$(NAVGAME) experiment paper --seeds $(SEEDS) --fmu-dir build/fmus --out $(OUT)/paper-$(STAMP)
 	@echo "Open $(OUT)/paper-$(STAMP)/REPRODUCTION.md (claims vs measurement), results.csv and figure_set_*.png"
 
 demo: fmus
