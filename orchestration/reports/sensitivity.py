@@ -279,22 +279,39 @@ def without_colliding(rows, records: dict[str, dict]) -> list[dict]:
     return [r for r in rows if r["run_id"] not in bad and r.get("strategy_set") not in bad_sets]
 
 
+def own_safe_distance(record: dict, safe_distance_nm: float) -> float:
+    """The D_s a run's controller was given: the scenario's, or, in a D_s sweep point, the
+    scenario's changed by ``delta`` per cent (the error is the controller's parameter)."""
+    if record.get("component") == "Ds" and _finite(record.get("delta")):
+        return safe_distance_nm * (1.0 + record["delta"] / 100.0)
+    return safe_distance_nm
+
+
 def safety(records: dict[str, dict], safe_distance_nm: float) -> dict:
     """How safe the sweep's runs were: per strategy set, runs, runs passing a target closer than
-    D_s, runs closer than :data:`NEAR_COLLISION_NM`, and the smallest distance."""
+    the scenario's D_s, closer than the D_s the run's controller was given
+    (:func:`own_safe_distance`), closer than :data:`NEAR_COLLISION_NM`, and the smallest distance;
+    and per component (None: the error-free runs) the runs closer than the scenario's D_s."""
     per_set: dict[str, dict] = {}
+    by_component: dict[str | None, dict] = {}
     for rec in records.values():
-        cell = per_set.setdefault(rec.get("strategy_set"), {"runs": 0, "violating": 0, "colliding": 0,
-                                                              "smallest": math.inf})
+        cell = per_set.setdefault(rec.get("strategy_set"), {"runs": 0, "violating": 0, "below_own": 0,
+                                                              "colliding": 0, "smallest": math.inf})
+        comp = by_component.setdefault(rec.get("component"), {"runs": 0, "violating": 0})
         cell["runs"] += 1
+        comp["runs"] += 1
         d = rec.get("min_distance_nm")
         if _finite(d):
             cell["violating"] += d < safe_distance_nm
+            comp["violating"] += d < safe_distance_nm
+            cell["below_own"] += d < own_safe_distance(rec, safe_distance_nm)
             cell["colliding"] += d < NEAR_COLLISION_NM
             cell["smallest"] = min(cell["smallest"], d)
-    total = {k: sum(c[k] for c in per_set.values()) for k in ("runs", "violating", "colliding")}
+    keys = ("runs", "violating", "below_own", "colliding")
+    total = {k: sum(c[k] for c in per_set.values()) for k in keys}
     total["smallest"] = min((c["smallest"] for c in per_set.values()), default=math.nan)
-    return {"total": total, "per_set": dict(sorted(per_set.items()))}
+    return {"total": total, "per_set": dict(sorted(per_set.items())),
+            "by_component": dict(sorted(by_component.items(), key=lambda kv: str(kv[0])))}
 
 
 # -- figures -------------------------------------------------------------------------------------
@@ -365,13 +382,19 @@ def _invocation(i: dict) -> str:
 def _safety_lines(records: dict[str, dict], safe_distance_nm: float) -> list[str]:
     result = safety(records, safe_distance_nm)
     t = result["total"]
+    culprits = ", ".join(f"{name or 'error-free'} {c['violating']} of {c['runs']}"
+                         for name, c in result["by_component"].items() if c["violating"])
     lines = ["## Safety of the runs", "",
              f"Of {t['runs']} closed-loop runs, **{t['violating']}** pass a target closer than D_s = "
-             f"{safe_distance_nm:g} nm and **{t['colliding']}** closer than {NEAR_COLLISION_NM:g} nm "
-             f"(collisions); smallest distance {_fmt_nm(t['smallest'])}.", "",
-             "| set | runs | < D_s | < 0.1 nm | smallest distance (nm) |", "|---|---|---|---|---|"]
-    lines += [f"| {name} | {c['runs']} | {c['violating']} | {c['colliding']} | {_fmt_nm(c['smallest'])} |"
-              for name, c in result["per_set"].items()]
+             f"{safe_distance_nm:g} nm, **{t['below_own']}** closer than the D_s their controller was "
+             f"given (the D_s points change it), and **{t['colliding']}** closer than "
+             f"{NEAR_COLLISION_NM:g} nm (collisions); smallest distance {_fmt_nm(t['smallest'])}. "
+             f"Runs closer than {safe_distance_nm:g} nm by the error they carry: {culprits or 'none'}.",
+             "",
+             f"| set | runs | < D_s = {safe_distance_nm:g} nm | < own D_s | < 0.1 nm | smallest distance (nm) |",
+             "|---|---|---|---|---|---|"]
+    lines += [f"| {name} | {c['runs']} | {c['violating']} | {c['below_own']} | {c['colliding']} | "
+              f"{_fmt_nm(c['smallest'])} |" for name, c in result["per_set"].items()]
     return lines + [""]
 
 

@@ -131,13 +131,28 @@ def test_safety_counts_and_the_dynamic_reading_without_colliding_runs(tmp_path):
         r["strategy_set"] = {5: "A", 6: "B", 7: "C", 16: "D", 38: "E"}[r["n"]]
     collided = next(r for r in rows if r["component"] == "Vk" and r["n"] == 16 and r["delta"] > 0)
     records = {r["run_id"]: {"strategy_set": r["strategy_set"], "component": r["component"],
-                             "delta": r["delta"], "min_distance_nm": 1.2} for r in rows}
+                             "delta": r["delta"], "min_distance_nm": 2.5} for r in rows}   # clear of D_s + 100 %
     records[collided["run_id"]]["min_distance_nm"] = 0.05
     records[rows[1]["run_id"]]["min_distance_nm"] = 0.9
     result = safety(records, 1.0)
     assert result["total"]["runs"] == len(records)
     assert (result["total"]["violating"], result["total"]["colliding"]) == (2, 1)
     assert result["per_set"]["D"]["colliding"] == 1 and result["total"]["smallest"] == 0.05
+    assert result["by_component"]["Vk"]["violating"] == 1
+    # a D_s point is also judged against the D_s its controller was given: 1.1 nm is clear of
+    # 1 nm but not of D_s + 25 %; 0.9 nm is below 1 nm but clear of D_s - 20 %
+    ds_rows = [r for r in rows if r["component"] == "Ds"]
+    stricter = next(r for r in ds_rows if r["delta"] == 25)
+    looser = next(r for r in ds_rows if r["delta"] == -20)
+    records[looser["run_id"]]["min_distance_nm"] = 0.9
+    judged = safety(records, 1.0)["total"]
+    assert (judged["violating"], judged["below_own"]) == (3, 2)      # below 1 nm, clear of 0.8 nm
+    records[looser["run_id"]]["min_distance_nm"] = 2.5
+    records[stricter["run_id"]]["min_distance_nm"] = 1.1
+    judged = safety(records, 1.0)["total"]
+    assert (judged["violating"], judged["below_own"]) == (2, 3)      # clear of 1 nm, not of 1.25 nm
+    records[looser["run_id"]]["min_distance_nm"] = 2.5
+    records[stricter["run_id"]]["min_distance_nm"] = 2.5
     kept = without_colliding(rows, records)
     assert len(kept) == len(rows) - 1 and collided not in kept
     # an error-free run that collides removes its whole set
@@ -148,5 +163,7 @@ def test_safety_counts_and_the_dynamic_reading_without_colliding_runs(tmp_path):
             "decision_period_s": 60.0, "stop_time_s": 600.0, "noise": False, "engine": "inprocess",
             "runs": len(records), "invocations": []}
     text = write_reproduction(tmp_path, rows, meta, records=records).read_text()
-    assert "**3** pass a target closer than D_s = 1 nm and **2** closer than 0.1 nm" in text
+    assert ("**3** pass a target closer than D_s = 1 nm, **3** closer than the D_s their controller "
+            "was given (the D_s points change it), and **2** closer than 0.1 nm") in text
+    assert "by the error they carry: error-free 1 of 1" in text
     assert "dynamic without colliding runs" in text
