@@ -85,6 +85,14 @@ class StateError:
             raise ValueError(f"delta = {self.delta!r} must be finite")
 
 
+def erroneous_safe_distance(safe_distance: float, fraction: float) -> float:
+    """The safe distance with a relative error: ``D_s (1 + delta)`` (``fraction`` = delta, e.g.
+    0.25 for +25 %), the D_s component of eq. (10)."""
+    if not 1.0 + fraction > 0.0:
+        raise ValueError(f"D_s error {fraction!r} leaves no positive safe distance")
+    return safe_distance * (1.0 + fraction)
+
+
 def erroneous_data(situation: TrackedSituation, params: ControllerParameters,
                    error: StateError) -> tuple[TrackedSituation, ControllerParameters]:
     """The data a decision sees when component ``error.component`` is off by ``error.delta``.
@@ -123,9 +131,7 @@ def erroneous_data(situation: TrackedSituation, params: ControllerParameters,
         north, east = position_from_range_bearing(rng, brg)
         return replace(s, target_north=s.own_north + north, target_east=s.own_east + east), params
     if component == "Ds":
-        if not 1.0 + d > 0.0:
-            raise ValueError(f"D_s error {d!r} leaves no positive safe distance")
-        return s, replace(params, safe_distance=params.safe_distance * (1.0 + d))
+        return s, replace(params, safe_distance=erroneous_safe_distance(params.safe_distance, d))
     return s, replace(params, decision_period=params.decision_period + d)   # ts (validated)
 
 

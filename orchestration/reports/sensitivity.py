@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib import colormaps
 
-from navgame.models.sensitivity import ANGULAR_COMPONENTS, MEASURED_COMPONENTS
+from navgame.models.sensitivity import ANGULAR_COMPONENTS, MEASURED_COMPONENTS, erroneous_safe_distance
 
 from ..files import atomic_write_text
 from .figures import new_figure, save_figure
@@ -283,7 +283,7 @@ def own_safe_distance(record: dict, safe_distance_nm: float) -> float:
     """The D_s a run's controller was given: the scenario's, or, in a D_s sweep point, the
     scenario's changed by ``delta`` per cent (the error is the controller's parameter)."""
     if record.get("component") == "Ds" and _finite(record.get("delta")):
-        return safe_distance_nm * (1.0 + record["delta"] / 100.0)
+        return erroneous_safe_distance(safe_distance_nm, record["delta"] / 100.0)   # delta in %
     return safe_distance_nm
 
 

@@ -46,7 +46,8 @@ import numpy as np
 
 from navgame.models.kinematics import position_from_range_bearing
 from navgame.models.risk import RiskWeights, TrackedSituation
-from navgame.models.sensitivity import COMPONENTS, StateError, max_true_risk, sensitivity, static_sensitivity
+from navgame.models.sensitivity import (COMPONENTS, StateError, erroneous_safe_distance, max_true_risk,
+                                        sensitivity, static_sensitivity)
 from navgame.models.strategies import STRATEGY_SETS
 from navgame.models.units import deg_to_rad, knots_to_mps, minutes_to_s, nm_to_m
 
@@ -219,7 +220,8 @@ def scenario_for_run(base: Scenario, strategy_set: str, component: str | None,
         sensors[key] = float(sensors.get(key) or 0.0) + float(delta)
         data["sensors"] = sensors
     elif component == "Ds":
-        data["control"]["safe_distance_nm"] *= 1.0 + delta / 100.0
+        data["control"]["safe_distance_nm"] = erroneous_safe_distance(
+            data["control"]["safe_distance_nm"], AXES["Ds"].si(delta))
     elif component == "ts":
         data["control"]["decision_period_s"] += float(delta)
     elif component is not None:

@@ -151,7 +151,6 @@ def test_safety_counts_and_the_dynamic_reading_without_colliding_runs(tmp_path):
     records[stricter["run_id"]]["min_distance_nm"] = 1.1
     judged = safety(records, 1.0)["total"]
     assert (judged["violating"], judged["below_own"]) == (2, 3)      # clear of 1 nm, not of 1.25 nm
-    records[looser["run_id"]]["min_distance_nm"] = 2.5
     records[stricter["run_id"]]["min_distance_nm"] = 2.5
     kept = without_colliding(rows, records)
     assert len(kept) == len(rows) - 1 and collided not in kept
