@@ -27,7 +27,9 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``speed_change_rate``, and ``rules`` (Integer: 0 = article, 1 = colregs) with the Rules'
   ``head_on_sector``, ``overtaking_sector``, ``apparent_alteration``,
   ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost``, ``plan_hysteresis``,
-  ``release_lookahead``, ``closing_alteration``, ``closing_hysteresis`` and ``departure_gain``.
+  ``release_lookahead``, ``closing_alteration``, ``closing_hysteresis`` and ``departure_gain``;
+  ``closing_confirmations`` (Integer, 0-5, rules = article, G: how many closing manoeuvres make
+  a target a pursuer G plays against; 0 = never).
 * outputs ``course_order``, ``speed_order`` (m/s; -1 = no order: connect it to the
   ShipDynamics ``speed_order``, which then keeps its speed), ``course_alteration`` (rad),
   ``game_value``, ``max_risk``,
@@ -40,8 +42,8 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``.predicted_tcpa`` (the ordered strategy's DCPA and TCPA with that target keeping course; -1
   when the slot is not a target); with ``rules = colregs`` ``rules_set_aside`` (Boolean) and per
   slot ``track[k].encounter`` (Integer, :class:`navgame.models.colregs.Encounter`),
-  ``track[k].released``, ``track[k].rule_set_aside`` and ``track[k].closing`` (Boolean: seen to
-  alter towards the own ship).
+  ``track[k].released`` and ``track[k].rule_set_aside``; ``track[k].closing`` (Boolean: seen to
+  alter towards the own ship; with rules = article set by G only).
 """
 from __future__ import annotations
 
@@ -76,8 +78,10 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
     ("reference_course", 0.0,
      "course to keep when nothing threatens; alterations are relative to it"),
     ("advance_time", 0.0, "own ship keeps its present course this long before the new one (s)"),
-    ("hysteresis", 0.0, "at fallback levels 1 and 2 the order in force is kept while still "
-                        "a candidate and within this of the best distance score (m; 0, default: off)"),
+    ("hysteresis", -1.0, "at fallback levels 1 and 2 the order in force is kept while still "
+                        "a candidate and within this of the best distance score, not against "
+                        "a target played as a pursuer (m; 0: off; -1, default: 0.05 nm with "
+                        "rules = article, 0 with colregs)"),
     ("own_port_max_alteration", 0.0, "largest own alteration to port (0: starboard only, the article)"),
     ("own_min_speed", 1.0, "lowest own speed level, a fraction of reference_speed (1: constant speed)"),
     ("own_speed_step", 0.25, "step of the own speed levels 1, 1 - step, ..., own_min_speed"),
@@ -102,9 +106,10 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
                                       "and costs at most this more than the cheapest (rad; Rule 8(b))"),
     ("release_lookahead", 120.0, "rules = colregs: a stand-on own ship is released when, holding "
                                  "its order this much longer, nothing would keep D_s (s; Rule 17)"),
-    ("closing_alteration", math.radians(10.0), "rules = colregs: a target whose course changes "
-                                               "this much towards the own ship between decisions "
-                                               "is closing (rad; Rule 17(a)(ii); 0 = off)"),
+    ("closing_alteration", math.radians(10.0), "a target whose course changes this much towards "
+                                               "the own ship between decisions makes a closing "
+                                               "manoeuvre (rad; Rule 17(a)(ii); rules = article: "
+                                               "see closing_confirmations; 0 = off)"),
     ("closing_hysteresis", nm_to_m(0.1), "rules = colregs, G with a closing target: the order in "
                                          "force is kept while its predicted distance is within "
                                          "this of the best, and max-dcpa takes, of the strategies "
@@ -145,6 +150,9 @@ INTEGER_PARAMETERS = (
                          "with TCPA within it constrain), 1 = target (also every approach to a "
                          "target the route meets within it; default)"),
     ("rules", 0, "0 = article (the article's game), 1 = colregs (Rules 8, 13-17 in the decision)"),
+    ("closing_confirmations", 2, "rules = article, G: after this many closing manoeuvres "
+                                 "(closing_alteration) of a target G plays against its reply "
+                                 "every period (0 = never, the article read literally; 0-5)"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),
@@ -246,8 +254,9 @@ class GameControllerSlave(NavgameSlave):
                                              "this target (Rule 2(b))")
                              for k in range(1, self.capacity + 1)]
         self.vr_closing = [out(f"track[{k}].closing", "output", False, kind=Boolean,
-                               description="rules = colregs: this target was seen to alter towards "
-                                           "the own ship (Rule 17(a)(ii)); G assumes it replies "
+                               description="this target was seen to alter towards the own ship "
+                                           "(Rule 17(a)(ii); rules = article: G only, "
+                                           "closing_confirmations times); G assumes it replies "
                                            "every period")
                            for k in range(1, self.capacity + 1)]
         self.vr_predicted = {name: [out(f"track[{k}].predicted_{name}", "output", -1.0, unit=unit,

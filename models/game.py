@@ -66,7 +66,11 @@ What is taken at each level (``chosen_by``, :data:`CHOICES`):
 * with ``rules = "colregs"`` and a target seen to close (:func:`decide`), G's default
   ``time-ordered`` fallback takes max-dcpa on the pursuit prediction: a pursuer renews its
   conflict every period, so postponing it gains nothing;
-* **hysteresis** (levels 1 and 2, parameter ``hysteresis``, default 0: off): where ``robust`` or
+* with ``rules = "article"``, G plays a target seen to alter towards the own ship
+  ``closing_confirmations`` times (default 2) as a pursuer that re-aims every period
+  (:func:`pursued`, :class:`GameController`);
+* **hysteresis** (levels 1 and 2, parameter ``hysteresis``, default 0.05 nm with the article's
+  reading, 0 with the Rules; none against a pursuer): where ``robust`` or
   ``max-dcpa`` took a row, the order in force is kept instead (``"held"``) while it is still a
   candidate and its smallest DCPA is within ``hysteresis`` of the chosen row's (:func:`_held`;
   the previous decision's row, passed by :class:`GameController`, none after "no-threat").
@@ -126,6 +130,10 @@ FALLBACKS = ("game", "max-dcpa", "latest-conflict", "time-ordered")
 #: (:func:`constraining_pairs`): "target" (default) also every approach to a target that the
 #: route meets within the horizon; "pair" only the (strategy, target) pairs within it.
 HORIZON_SCOPES = ("pair", "target")
+#: How many closing manoeuvres of a target (:func:`navgame.models.colregs_rules.closing_manoeuvres`)
+#: make G, with ``rules = "article"``, play against it as a pursuer (:func:`pursued`): 0 never
+#: (the article read literally), 2 by default (:class:`ControllerParameters`).
+CLOSING_CONFIRMATIONS = (0, 1, 2, 3, 4, 5)
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
            "latest-conflict", "held")
@@ -581,11 +589,30 @@ class ControllerParameters:
         (m, default 0.1 nm; :func:`robust_hedge`). 0: every candidate alike (before 2026-12;
         on Table 1 at a 20-min horizon G then passed 7 of 20 seeds of set A closer than D_s, NG
         none: docs/safe_game_control.md).
+    closing_confirmations
+        ``rules = "article"``, G only: a target seen to alter towards the own ship this many
+        times (each a course change of ``colregs.closing_alteration`` between decisions that
+        raises its eq. (6) risk, :func:`navgame.models.colregs_rules.closing_manoeuvres`) is
+        played against as a pursuer that re-aims every period (:func:`pursued`), for as long
+        as it is tracked. 0: never (the article read literally). Default 2. Measured on the
+        standard encounter set, seeds 1-3 (docs/safe_game_control.md, *Targets that re-aim*):
+        collisions with adversarial targets 25 -> 18 of 138 (NG 25); with 1, a COLREG
+        overtaker's return to its route after giving way counted as closing and G passed two
+        more COLREG targets closer than D_s; 2 changes no run with course-keeping, COLREG or
+        random targets, and no Table 1 run (measured without ``hysteresis``). With ``rules =
+        "colregs"`` one manoeuvre suffices,
+        as it also releases a stand-on own ship (Rule 17(a)(ii)); this parameter is not used.
     hysteresis
         At fallback levels 1 and 2 the order in force is kept while it is still a candidate and
         its distance score is within this (m) of the best (:func:`_held`, ``chosen_by =
-        "held"``). Default 0, off: at 0.1 nm it fixed one COLREG run of the encounter benchmark
-        and let an adversarial target collide in four more (docs/safe_game_control.md).
+        "held"``); not against a target G plays as a pursuer (``closing_confirmations``).
+        None (default): :func:`default_hysteresis`, 0.05 nm with ``rules = "article"``, 0 with
+        ``"colregs"``. Measured on the standard encounter set, seeds 1-3, with the pursuer rule
+        (docs/safe_game_control.md, *Holding the order in force*): at 0.05 nm G's robust hedge
+        no longer switches between 0 and 5-35 deg against a COLREG overtaker that gives way
+        itself (``overtaken_x345_k16_t16`` seed 3: 0.997 -> 1.030 nm) and nothing else gets
+        worse; at 0.1 nm another COLREG overtaker is passed at 0.985 nm. Before the pursuer
+        rule, 0.1 nm let an adversarial target collide in four more runs.
     reference_speed
         ``u_ref`` (m/s): own speed strategies are fractions of it, and ``speed_order`` is the
         chosen fraction of it; 0 (default) takes the measured own speed for the risk matrix and
@@ -613,8 +640,9 @@ class ControllerParameters:
     decision_horizon: float = minutes_to_s(20.0)
     reference_course: float = 0.0
     advance_time: float = 0.0
-    hysteresis: float = 0.0
+    hysteresis: float | None = None
     robust_margin: float = nm_to_m(0.1)
+    closing_confirmations: int = 2
     reference_speed: float = 0.0
     speed_change_rate: float = IMO_STOPPING_DECELERATION
     rules: str = "article"
@@ -641,6 +669,8 @@ class ControllerParameters:
             raise ValueError(f"safe_distance_margin = {self.safe_distance_margin!r} must be finite and >= 0")
         if not (math.isfinite(self.advance_time) and self.advance_time >= 0.0):
             raise ValueError(f"advance_time = {self.advance_time!r} must be finite and >= 0")
+        if self.hysteresis is None:
+            object.__setattr__(self, "hysteresis", default_hysteresis(self.rules))
         if not (math.isfinite(self.hysteresis) and self.hysteresis >= 0.0):
             raise ValueError(f"hysteresis = {self.hysteresis!r} must be finite and >= 0")
         if not (math.isfinite(self.robust_margin) and self.robust_margin >= 0.0):
@@ -651,6 +681,9 @@ class ControllerParameters:
             raise ValueError(f"speed_change_rate = {self.speed_change_rate!r} must be finite and > 0")
         if self.rules not in RULES:
             raise ValueError(f"rules = {self.rules!r} must be one of {RULES}")
+        if self.closing_confirmations not in CLOSING_CONFIRMATIONS:
+            raise ValueError(f"closing_confirmations = {self.closing_confirmations!r} must be one of "
+                             f"{CLOSING_CONFIRMATIONS}")
 
     @property
     def course_keeping_only(self) -> bool:
@@ -676,6 +709,7 @@ class ControllerParameters:
         return cls(
             algorithm=codes["algorithm"], selection=codes["selection"], fallback=codes["fallback"],
             hedge=codes["hedge"], horizon_scope=codes["horizon_scope"], rules=codes["rules"],
+            closing_confirmations=codes["closing_confirmations"],
             strategies=StrategySet(real["own_max_alteration"], real["own_alteration_step"],
                                    real["target_max_alteration"], real["target_alteration_step"],
                                    strategy_name,
@@ -697,12 +731,14 @@ class ControllerParameters:
             weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
             decision_period=real["decision_period"], decision_horizon=real["decision_horizon"],
             reference_course=real["reference_course"], advance_time=real["advance_time"],
-            hysteresis=real["hysteresis"], robust_margin=real["robust_margin"])
+            hysteresis=None if real["hysteresis"] < 0.0 else real["hysteresis"],
+            robust_margin=real["robust_margin"])
 
 
 #: The flat form's integer parameters: name -> the choices its code indexes.
 FLAT_CODES = {"algorithm": ALGORITHMS, "selection": SELECTIONS, "fallback": FALLBACKS,
-              "hedge": HEDGES, "horizon_scope": HORIZON_SCOPES, "rules": RULES}
+              "hedge": HEDGES, "horizon_scope": HORIZON_SCOPES, "rules": RULES,
+              "closing_confirmations": CLOSING_CONFIRMATIONS}
 #: The flat form's real parameters (SI), in the GameController FMU's order.
 FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max_alteration",
                         "target_alteration_step", "safe_distance", "safe_distance_margin",
@@ -715,6 +751,21 @@ FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max
                         "stand_on_release_range", "hold_cost", "release_lookahead",
                         "closing_alteration", "closing_hysteresis", "departure_gain",
                         "plan_hysteresis", "robust_margin")
+
+
+#: The default ``hysteresis`` (m) of the article's reading (:func:`default_hysteresis`).
+ARTICLE_HYSTERESIS = nm_to_m(0.05)
+
+
+def default_hysteresis(rules: str) -> float:
+    """The ``hysteresis`` (m) a controller gets when none is given: 0.05 nm with ``rules =
+    "article"``, 0 with ``"colregs"`` (its ``plan_hysteresis`` and ``closing_hysteresis`` hold
+    the order in force there, and 0.05 nm was measured with the article's reading only).
+
+    >>> round(default_hysteresis("article"), 1), default_hysteresis("colregs")
+    (92.6, 0.0)
+    """
+    return ARTICLE_HYSTERESIS if rules == "article" else 0.0
 
 
 def flat_code(name: str, choice: str) -> int:
@@ -1248,17 +1299,28 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
     and applies the selection rule; see the module docstring. ``previous``: the strategy row of
     the order in force, for the hysteresis of the fallback levels (None: no hysteresis);
     ``held_row``: the row of the order in force for the Rules ("keep course and speed"; None:
-    ``previous``, else the route). With ``rules = "colregs"``, ``closing`` (K,) marks the
-    targets seen to alter towards the own ship and ``route_courses`` (K,) their estimated routes
-    (:class:`TargetMemory`; None: their present courses): they release a stand-on own ship, and G plays against their reply at
-    every period (:func:`pursued`); ``previous_encounters`` (K,) their encounters at the previous
+    ``previous``, else the route). ``closing`` (K,) marks the targets seen to alter towards the
+    own ship (with ``rules = "article"``: ``closing_confirmations`` times) and ``route_courses``
+    (K,) their estimated routes (:class:`TargetMemory`; None: their present courses): G plays
+    against their reply at every period (:func:`pursued`), and with ``rules = "colregs"`` they
+    release a stand-on own ship; ``previous_encounters`` (K,) their encounters at the previous
     decision (an overtaking one is kept until past and clear, :func:`colregs_constraints`).
     """
     if situation.target_count == 0:
         return _no_threat_decision(params)
     matrix = _risk_matrix(situation, params)
     if params.rules == "article":
-        decision = choose(matrix, params, previous)
+        keeping = None
+        if closing is not None and params.algorithm == "G" and np.any(closing):
+            # a ship seen to turn towards the own ship again and again plays the game's worst
+            # case at every period, not once: G plays against that reply (closing_confirmations)
+            routes = situation.target_course if route_courses is None else np.asarray(route_courses, float)
+            keeping, matrix = matrix, pursued(matrix, situation, params, np.flatnonzero(closing), routes)
+            # a pursuer exploits a course held for its own sake: no hysteresis against it
+            params = replace(params, hysteresis=0.0)
+        decision = choose(matrix, params, previous, None, keeping)
+        if closing is not None:
+            decision = replace(decision, closing=np.asarray(closing, dtype=bool).copy())
     else:
         held = held_row if held_row is not None else (previous if previous is not None else 0)
         closing = (np.zeros(situation.target_count, dtype=bool) if closing is None
@@ -1293,10 +1355,10 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
 @dataclass
 class TargetMemory:
     """What the controller remembers of one tracked target between decisions (``rules =
-    "colregs"``): the sum of the unit vectors of the courses it was tracked on at each decision
-    (their circular mean estimates its route), its course at the last decision, at how many
-    decisions it was seen, and whether it was seen to alter towards the own ship (kept while it
-    is tracked)."""
+    "colregs"``, or G with ``closing_confirmations``): the sum of the unit vectors of the courses
+    it was tracked on at each decision (their circular mean estimates its route), its course at
+    the last decision, at how many decisions it was seen, whether it counts as closing (kept
+    while it is tracked) and how many closing manoeuvres it was seen to make."""
 
     course_north: float
     course_east: float
@@ -1305,6 +1367,8 @@ class TargetMemory:
     closing: bool = False
     #: its encounter at the last decision (an :class:`Encounter` code)
     encounter: int = 0
+    #: how many closing manoeuvres it was seen to make
+    closings: int = 0
 
     @property
     def route_course(self) -> float:
@@ -1378,28 +1442,36 @@ class GameController:
 
     def _remembered(self, situation: TrackedSituation) -> tuple[np.ndarray | None, np.ndarray | None,
                                                                 np.ndarray | None]:
-        """Closing manoeuvres seen so far, route courses and the encounters of the last
-        decision, per target of ``situation``; the memory then holds this decision's courses
-        (``rules = "colregs"`` only; a target no longer tracked is forgotten)."""
-        if self.params.rules != "colregs":
+        """Closing targets, route courses and the encounters of the last decision, per target of
+        ``situation``; the memory then holds this decision's courses (a target no longer
+        tracked is forgotten). ``rules = "colregs"``: a target is closing from its first closing
+        manoeuvre on; ``"article"``: from its ``closing_confirmations``-th, G only, and there
+        are no encounters (all None when G does not watch)."""
+        params = self.params
+        colregs = params.rules == "colregs"
+        if not colregs and (params.algorithm != "G" or params.closing_confirmations == 0):
             return None, None, None
         ids = [int(i) for i in situation.target_ids]
         known = [self.targets.get(i) for i in ids]
         previous = np.array([m.course if m else math.nan for m in known])
         observed = np.array([m is not None and m.observed >= 2 for m in known])
-        params = self.params
         seen = closing_manoeuvres(previous, observed, situation, params.safe_distance,
                                   params.safe_time, params.weights, params.colregs, self.own_motion)
         self.own_motion = (float(situation.own_course), float(situation.own_speed))
-        closing = seen | np.array([bool(m and m.closing) for m in known], dtype=bool)
+        closings = seen.astype(int) + np.array([m.closings if m else 0 for m in known], dtype=int)
+        # Measured (docs/safe_game_control.md, *Targets that re-aim*): with rules = "article"
+        # one closing manoeuvre flagged COLREG overtakers that returned to their route after
+        # giving way; an adversary re-aims again and again
+        confirmed = seen if colregs else closings >= params.closing_confirmations
+        closing = confirmed | np.array([bool(m and m.closing) for m in known], dtype=bool)
         memory = {}
-        for i, m, c, f in zip(ids, known, situation.target_course, closing):
+        for i, m, c, f, n in zip(ids, known, situation.target_course, closing, closings):
             north, east = math.cos(c), math.sin(c)
             if m is not None:
                 north, east = north + m.course_north, east + m.course_east
             memory[i] = TargetMemory(north, east, float(c), (m.observed + 1) if m else 1, bool(f),
-                                     m.encounter if m else int(Encounter.NONE))
+                                     m.encounter if m else int(Encounter.NONE), int(n))
         self.targets = memory
         routes = np.array([memory[i].route_course for i in ids], dtype=float)
-        encounters = np.array([memory[i].encounter for i in ids], dtype=int)
+        encounters = np.array([memory[i].encounter for i in ids], dtype=int) if colregs else None
         return closing, routes, encounters

@@ -18,7 +18,9 @@ and ``set_aside_for`` (the numbers of the targets whose rule the order breaks, `
 and per target ``<name>.encounter`` (the own ship's encounter where there is risk of collision,
 :class:`navgame.models.colregs.Encounter` names in lower case, ``stand-on released`` once Rule
 17(a)(ii) releases it; empty: none) and ``<name>.closing`` (1 once the target has been seen to
-alter towards the own ship, :func:`navgame.models.colregs_rules.closing_manoeuvres`).
+alter towards the own ship, :func:`navgame.models.colregs_rules.closing_manoeuvres`). G with the
+article's reading and ``closing_confirmations`` > 0 adds ``<name>.closing`` alone (1 once G plays
+the target as a pursuer).
 """
 from __future__ import annotations
 
@@ -43,8 +45,9 @@ DECISION_COLUMNS = ("time_s", "decision", "fallback_level", "acceptable_all", "a
                     "most_dangerous_target", "chosen_by")
 
 
-def _target_columns(names: list[str], rules: bool = False) -> list[str]:
-    quantities = ("dcpa_nm", "tcpa_min", "encounter", "closing") if rules else ("dcpa_nm", "tcpa_min")
+def _target_columns(names: list[str], rules: bool = False, closing: bool = False) -> list[str]:
+    quantities = (("dcpa_nm", "tcpa_min", "encounter", "closing") if rules
+                  else ("dcpa_nm", "tcpa_min", "closing") if closing else ("dcpa_nm", "tcpa_min"))
     return [f"{name}.{quantity}" for name in names for quantity in quantities]
 
 
@@ -86,6 +89,7 @@ def named_decision_rows(names: list[str], recording: Recording) -> list[dict]:
         }
         speed = f"{CONTROLLER}.speed_order" in recording.columns
         rules = f"{CONTROLLER}.rules_set_aside" in recording.columns
+        closing = f"{CONTROLLER}.track[1].closing" in recording.columns
         if speed:
             order = at("speed_order", row)
             entry["speed_order_kn"] = float(mps_to_knots(order)) if order >= 0.0 else None
@@ -101,6 +105,7 @@ def named_decision_rows(names: list[str], recording: Recording) -> list[dict]:
             if rules:
                 entry[f"{name}.encounter"] = _encounter_name(int(at(f"track[{k}].encounter", row)),
                                                              bool(at(f"track[{k}].released", row)))
+            if rules or closing:
                 entry[f"{name}.closing"] = int(at(f"track[{k}].closing", row))
         rows.append(entry)
     return rows
@@ -124,9 +129,10 @@ def named_decisions_csv(names: list[str], recording: Recording) -> str | None:
         return None
     speed = f"{CONTROLLER}.speed_order" in recording.columns
     rules = f"{CONTROLLER}.rules_set_aside" in recording.columns
+    closing = f"{CONTROLLER}.track[1].closing" in recording.columns
     columns = (list(DECISION_COLUMNS) + (["speed_order_kn"] if speed else [])
                + (["rules_set_aside", "set_aside_for"] if rules else [])
-               + _target_columns(names, rules))
+               + _target_columns(names, rules, closing))
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(columns)

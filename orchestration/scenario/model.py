@@ -196,8 +196,8 @@ class Control(_Strict):
     hold_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
     #: a stand-on own ship is released when, holding this much longer, nothing would keep D_s
     release_lookahead_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 120.0
-    #: a target whose course changes this much between decisions towards the own ship is
-    #: "closing" (Rule 17(a)(ii)); 0 turns the test off
+    #: a target whose course changes this much between decisions towards the own ship makes a
+    #: closing manoeuvre (Rule 17(a)(ii)); 0 turns the test off
     closing_alteration_deg: Annotated[float, Field(ge=0.0, le=180.0)] = 10.0
     #: G, with a closing target: keep the order in force within this of the best (nm)
     closing_hysteresis_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
@@ -224,11 +224,15 @@ class Control(_Strict):
     decision_horizon_min: Annotated[float, Field(gt=0.0, le=600.0)] = 20.0
     advance_time_s: Annotated[float, Field(ge=0.0, le=600.0)] = 0.0
     #: at fallback levels 1 and 2, keep the order in force while it is still a candidate and
-    #: its distance score is within this of the best (0, default: off; docs/safe_game_control.md)
-    hysteresis_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.0
+    #: its distance score is within this of the best (0: off; default: 0.05 nm with rules =
+    #: "article", 0 with "colregs"; docs/safe_game_control.md)
+    hysteresis_nm: Optional[Annotated[float, Field(ge=0.0, le=5.0)]] = None
     #: G's robust hedge at fallback level 1 prefers the strategies that keep course-keeping
     #: targets this far beyond D_s + margin (0: every candidate alike; docs/safe_game_control.md)
     robust_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
+    #: rules = "article", G: after this many closing manoeuvres of a target G plays against its
+    #: reply every period (0: never, the article read literally; docs/safe_game_control.md)
+    closing_confirmations: Annotated[int, Field(ge=0, le=5)] = 2
     weights: Weights = Field(default_factory=Weights)
 
     @model_validator(mode="after")

@@ -146,6 +146,7 @@ def controller_parameters_of(c, own_speed_kn: float, own_course_deg: float) -> d
         "hedge": flat_code("hedge", c.hedge),
         "horizon_scope": flat_code("horizon_scope", c.horizon_scope),
         "rules": flat_code("rules", c.rules),
+        "closing_confirmations": c.closing_confirmations,
         "own_max_alteration": s.own_max_alteration,
         "own_alteration_step": s.own_alteration_step,
         "target_max_alteration": s.target_max_alteration,
@@ -180,7 +181,8 @@ def controller_parameters_of(c, own_speed_kn: float, own_course_deg: float) -> d
         "decision_horizon": minutes_to_s(c.decision_horizon_min),
         "reference_course": deg_to_rad(own_course_deg),
         "advance_time": c.advance_time_s,
-        "hysteresis": nm_to_m(c.hysteresis_nm),
+        # -1: the controller's default for its rules (navgame.models.game.default_hysteresis)
+        "hysteresis": -1.0 if c.hysteresis_nm is None else nm_to_m(c.hysteresis_nm),
         "robust_margin": nm_to_m(c.robust_margin_nm),
     }
 
@@ -267,6 +269,8 @@ def controller_wiring(control, n_targets: int, position: tuple[str, str, str]) -
     if control.rules == "colregs":
         probes.append(Probe(CONTROLLER, "rules_set_aside"))
         per_slot += RULE_OUTPUTS
+    elif control.algorithm == "G" and control.closing_confirmations > 0:
+        per_slot += ("closing",)            # the targets G plays as pursuers
     probes += [Probe(CONTROLLER, f"track[{k}].{v}") for k in range(1, n_targets + 1) for v in per_slot]
     return connections, probes
 

@@ -49,9 +49,11 @@ __all__ = ["ARTICLE_CONTROL", "DEFAULT_SEEDS", "HEADLINE_VARIANTS", "PAPER_RUN_F
 #: The decision rules compared: navgame's defaults, and the article read literally (the game
 #: solution also when no strategy is acceptable against every target manoeuvre: fallback levels
 #: 1 and 2; the decision horizon per strategy-target pair, as before navgame applied it per
-#: target), selected by these [control] keys. docs/safe_game_control.md says why they differ.
+#: target; no target played as a pursuer, no hysteresis), selected by these [control] keys.
+#: docs/safe_game_control.md says why they differ.
 RULES = ("navgame", "article")
-ARTICLE_CONTROL = {"hedge": "game", "fallback": "game", "horizon_scope": "pair"}
+ARTICLE_CONTROL = {"hedge": "game", "fallback": "game", "horizon_scope": "pair",
+                   "closing_confirmations": 0, "hysteresis_nm": 0.0}
 #: (algorithm, selection, rule) of each run per strategy set
 VARIANTS = (("NG", "min-deviation", "navgame"), ("G", "min-deviation", "navgame"),
             ("G", "min-risk", "navgame"), ("G", "min-deviation", "article"),

@@ -48,14 +48,19 @@ def test_one_row_per_decision_with_the_documented_columns(logged):
     assert header[:11] == ["time_s", "decision", "fallback_level", "acceptable_all", "acceptable_keeping",
                            "alteration_deg", "course_order_deg", "game_value", "max_risk",
                            "most_dangerous_target", "chosen_by"]
-    assert header[11:] == [f"{name}.{q}" for name in summary["targets"] for q in ("dcpa_nm", "tcpa_min")]
+    # G with the article's reading also logs which targets it plays as pursuers
+    assert header[11:] == [f"{name}.{q}" for name in summary["targets"]
+                           for q in ("dcpa_nm", "tcpa_min", "closing")]
+    predicted = [c for c in header[11:] if not c.endswith(".closing")]
     first = rows[0]                         # at t = 0 the tracker has no tracks yet
-    assert first["chosen_by"] == "no-threat" and all(first[c] == "" for c in header[11:])
+    assert first["chosen_by"] == "no-threat" and all(first[c] == "" for c in predicted)
+    # Table 1's objects keep their courses: none is ever taken for a pursuer
+    assert {r[c] for r in rows for c in header[11:] if c.endswith(".closing")} == {"0"}
     later = rows[5]
     assert later["chosen_by"] in ("min-deviation", "robust", "latest-conflict", "game")
     assert int(later["acceptable_all"]) <= int(later["acceptable_keeping"]) <= 13
     assert 0 <= int(later["fallback_level"]) <= 2
-    tracked = [c for c in header[11:] if c.endswith(".dcpa_nm") and later[c] != ""]
+    tracked = [c for c in predicted if c.endswith(".dcpa_nm") and later[c] != ""]
     assert len(tracked) >= 10 and all(float(later[c]) >= 0.0 for c in tracked)
 
 

@@ -632,6 +632,34 @@ def test_hysteresis_keeps_the_order_in_force_while_it_is_nearly_as_good():
     assert decide(far, _params(algorithm="NG", hysteresis=1e6), previous=3).chosen_by == "min-deviation"
 
 
+def test_the_hysteresis_default_depends_on_the_rules_and_is_off_against_a_pursuer():
+    """Unset, the hysteresis is 0.05 nm with the article's reading and 0 with the Rules (the
+    flat form's -1 asks for that default); given, it is kept. Against a target played as a
+    pursuer the order in force is not held: the same previous row that a 1e6-m hysteresis
+    holds against the head-on ship is dropped once the ship is taken for a pursuer."""
+    assert ControllerParameters().hysteresis == pytest.approx(nm_to_m(0.05))
+    assert ControllerParameters(rules="colregs").hysteresis == 0.0
+    assert ControllerParameters(hysteresis=0.0).hysteresis == 0.0
+    flat = {name: 0.5 for name in FLAT_REAL_PARAMETERS} | {name: 0 for name in FLAT_CODES}
+    flat |= {"own_max_alteration": math.radians(60), "own_alteration_step": math.radians(5),
+             "target_max_alteration": math.radians(30), "target_alteration_step": math.radians(30),
+             "safe_distance": DS, "safe_time": 360.0, "decision_period": 60.0, "decision_horizon": 1200.0,
+             "own_min_speed": 1.0, "target_min_speed": 1.0, "stand_on_release_range": 3704.0,
+             "release_lookahead": 120.0, "own_port_max_alteration": 0.0, "own_speed_step": 0.25,
+             "target_speed_step": 0.25}
+    assert ControllerParameters.from_flat(flat | {"hysteresis": -1.0}).hysteresis == pytest.approx(nm_to_m(0.05))
+    assert ControllerParameters.from_flat(flat | {"hysteresis": 10.0}).hysteresis == 10.0
+    sit = _situation([(12, 180, 3.0, 0)])
+    params = _params(algorithm="G", hysteresis=1e6)
+    robust = decide(sit, params)
+    previous = int(next(i for i in np.flatnonzero(robust.candidates) if i != robust.strategy_index))
+    route = np.array([math.pi])
+    assert decide(sit, params, previous=previous, closing=np.array([False]),
+                  route_courses=route).chosen_by == "held"
+    assert decide(sit, params, previous=previous, closing=np.array([True]),
+                  route_courses=route).chosen_by != "held"
+
+
 def test_the_controller_holds_from_its_own_previous_decision_only_after_a_threat(monkeypatch):
     import navgame.models.game as game
     seen, real = [], game.decide

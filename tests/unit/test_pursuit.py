@@ -209,8 +209,41 @@ def test_the_controller_remembers_a_closing_target():
     assert run([300.0, 225.0]) == [False, False]                # course not settled at the turn
     # slot 2 is a new target: its first course is not a turn of slot 1's
     assert run([300.0, 300.0, 300.0, 225.0], ids=[1, 1, 1, 2]) == [False] * 4
-    article = GameController(ControllerParameters(algorithm="G"))
-    assert article.update(0.0, _situation(225.0)).closing.size == 0
+
+
+def _article_closing_flags(courses, **params):
+    controller = GameController(ControllerParameters(**params))
+    return [controller.update(60.0 * n, _situation(course)).closing.tolist()
+            for n, course in enumerate(courses)]
+
+
+def test_the_articles_g_takes_a_ship_for_a_pursuer_only_after_its_second_closing_manoeuvre():
+    """rules = "article": one turn onto the own ship (300 -> 225 deg) is not enough (a COLREG
+    ship returning to its route after giving way makes one); after it turns away and onto the
+    own ship again it is a pursuer for as long as it is tracked. ``closing_confirmations`` sets
+    the count; 0 (the article read literally) and NG keep no such memory."""
+    turns = [300.0, 300.0, 300.0, 225.0, 300.0, 225.0, 300.0]
+    assert _article_closing_flags(turns) == [[False]] * 5 + [[True]] * 2
+    assert _article_closing_flags(turns, closing_confirmations=1) == [[False]] * 3 + [[True]] * 4
+    assert _article_closing_flags([300.0] * 7) == [[False]] * 7
+    assert _article_closing_flags(turns, closing_confirmations=0) == [[]] * 7
+    assert _article_closing_flags(turns, algorithm="NG") == [[]] * 7
+    with pytest.raises(ValueError, match="closing_confirmations"):
+        ControllerParameters(closing_confirmations=6)
+
+
+def test_the_articles_g_turns_away_from_a_pursuer_far_enough_that_re_aiming_cannot_catch_it():
+    """A 12-kn ship 6 nm dead ahead on the reciprocal course (head-on, set E). Keeping course
+    no own alteration is safe against all its manoeuvres, and G's robust hedge turns 25 deg.
+    Taken for a pursuer, G plays against its reply every period: 55 deg, and that row is
+    acceptable against the pursuit (fallback level 0)."""
+    situation = TrackedSituation(0.0, 0.0, V, 0.0, [nm_to_m(6.0)], [0.0], [V], [math.pi])
+    params = ControllerParameters(algorithm="G", safe_distance_margin=nm_to_m(0.05))
+    plain, pursuer = (decide(situation, params, closing=np.array([flag]), route_courses=np.array([math.pi]))
+                      for flag in (False, True))
+    assert (round(math.degrees(plain.course_alteration)), plain.fallback_level) == (25, 1)
+    assert (round(math.degrees(pursuer.course_alteration)), pursuer.fallback_level) == (55, 0)
+    assert pursuer.closing.tolist() == [True] and plain.closing.tolist() == [False]
 
 
 def _crossing_stand_on(algorithm, closing):
