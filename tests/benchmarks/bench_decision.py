@@ -26,7 +26,7 @@ import warnings
 import nashpy
 import numpy as np
 
-from navgame.models.game import ControllerParameters, choose, decide, solve_matrix_game
+from navgame.models.game import ControllerParameters, GameController, choose, decide, solve_matrix_game
 from navgame.models.kinematics import velocity
 from navgame.models.risk import TrackedSituation, risk_matrix
 from navgame.models.strategies import strategy_set
@@ -132,8 +132,27 @@ def latency(decisions: int, repeats: int) -> float:
     return 1e3 * total / decisions
 
 
-def baseline_latency(revision: str, decisions: int, repeats: int) -> float:
-    """:func:`latency` of git ``revision``'s models, in a subprocess on a temporary worktree."""
+def controller_latency(decisions: int, repeats: int) -> float:
+    """Milliseconds per decision of a :class:`GameController` (``decide`` plus what it
+    remembers between decisions: the closing manoeuvres it watches for) fed the open-loop
+    Table 1 decisions in order; the best of ``repeats`` fresh controllers."""
+    params = ControllerParameters(algorithm="G", strategies=strategy_set("E"))
+    situations = [table1_situation(60.0 * n) for n in range(decisions)]
+    best = math.inf
+    for _ in range(repeats):
+        controller, total = GameController(params), 0.0
+        for n, sit in enumerate(situations):
+            start = time.perf_counter()
+            controller.update(60.0 * n, sit)
+            total += time.perf_counter() - start
+        best = min(best, total)
+    return 1e3 * best / decisions
+
+
+def baseline_latency(revision: str, decisions: int, repeats: int,
+                     function: str = "latency") -> float:
+    """:func:`latency` (or ``function``) of git ``revision``'s models, in a subprocess on a
+    temporary worktree."""
     import os
     import subprocess
     import sys
@@ -149,7 +168,7 @@ def baseline_latency(revision: str, decisions: int, repeats: int) -> float:
             package.mkdir(parents=True)
             (package / "models").symlink_to(tree / "models", target_is_directory=True)
             code = (f"import sys; sys.path.insert(0, {str(here)!r}); import bench_decision;"
-                    f"print(bench_decision.latency({decisions}, {repeats}))")
+                    f"print(bench_decision.{function}({decisions}, {repeats}))")
             out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                                  env={**os.environ, "PYTHONPATH": str(package.parent)}, cwd=tmp)
         finally:
@@ -158,13 +177,19 @@ def baseline_latency(revision: str, decisions: int, repeats: int) -> float:
 
 
 def compare(revision: str, decisions: int, repeats: int, rounds: int = 3) -> None:
-    """Decision latency of this code against ``revision``'s, alternating ``rounds`` times."""
+    """Decision latency of this code against ``revision``'s, alternating ``rounds`` times:
+    ``decide`` alone, then the whole :class:`GameController` decision."""
+    for label, function in (("decide", latency), ("GameController.update", controller_latency)):
+        _compare(revision, decisions, repeats, rounds, label, function)
+
+
+def _compare(revision, decisions, repeats, rounds, label, function) -> None:
     now, before = [], []
     for _ in range(rounds):
-        now.append(latency(decisions, repeats))
-        before.append(baseline_latency(revision, decisions, repeats))
+        now.append(function(decisions, repeats))
+        before.append(baseline_latency(revision, decisions, repeats, function.__name__))
     ratios = [a / b for a, b in zip(now, before)]
-    print(f"decision latency, Table 1 set E, G, {decisions} decisions: this code "
+    print(f"decision latency ({label}), Table 1 set E, G, {decisions} decisions: this code "
           f"{min(now):.3f} ms (runs {', '.join(f'{x:.3f}' for x in now)}), {revision} "
           f"{min(before):.3f} ms (runs {', '.join(f'{x:.3f}' for x in before)}); "
           f"ratio of the minima {min(now) / min(before):.3f}, per round "
