@@ -55,17 +55,19 @@ def test_engines_agree_with_the_rules_both_sides_and_speed(fmu_dir, algorithm):
     assert "controller.track[1].encounter" in fmu.columns
 
 
+@pytest.mark.parametrize("rules", ["colregs", "article"])
 @pytest.mark.parametrize("behaviour, closes", [("adversarial", True), ("keep-course", False)])
-def test_engines_agree_on_a_closing_target(fmu_dir, behaviour, closes):
-    """The controller's memory of its tracks (closing manoeuvres, Rule 17(a)(ii)) lives in the
-    GameController FMU as in process: the same run to the bit; the adversary that re-aims every
-    minute is flagged, the target that keeps its course never is."""
+def test_engines_agree_on_a_closing_target(fmu_dir, behaviour, closes, rules):
+    """The controller's memory of its tracks (closing manoeuvres, Rule 17(a)(ii); with the
+    article's reading G counts them, closing_confirmations) lives in the GameController FMU as
+    in process: the same run to the bit; the adversary that re-aims every minute is flagged,
+    the target that keeps its course never is."""
     from navgame.orchestration.studies.benchmark import BenchmarkConfig, benchmark_scenario
     from navgame.orchestration.studies.encounters import all_situations
     name = "overtaken_x000_k14_t14"
     situation = {s.name: s for s in all_situations()}[name]
-    data = benchmark_scenario(situation.data, BenchmarkConfig(rules=("colregs",)), "G", behaviour, name, 1,
-                              "colregs")
+    data = benchmark_scenario(situation.data, BenchmarkConfig(rules=(rules,)), "G", behaviour, name, 1,
+                              rules)
     data["simulation"]["stop_time_s"] = 1200
     scenario = scenario_from_dict(data, name)
     fmu, _ = simulate(scenario, RunOptions(engine="fmu", fmu_dir=str(fmu_dir), progress=False))
