@@ -53,7 +53,8 @@ import numpy as np
 from pythonfmu.variables import Boolean, Integer
 
 from navgame.fmus.base import FmuInputError, NavgameSlave
-from navgame.models.game import CHOICES, FLAT_CODES, FLAT_REAL_PARAMETERS, ControllerParameters, GameController
+from navgame.models.game import (CHOICES, CLOSING_CONFIRMATIONS, FLAT_CODES, FLAT_REAL_PARAMETERS,
+                                 ControllerParameters, GameController)
 from navgame.models.risk import TrackedSituation
 from navgame.models.hull import IMO_STOPPING_DECELERATION
 from navgame.models.units import minutes_to_s, nm_to_m
@@ -152,7 +153,8 @@ INTEGER_PARAMETERS = (
     ("rules", 0, "0 = article (the article's game), 1 = colregs (Rules 8, 13-17 in the decision)"),
     ("closing_confirmations", 2, "rules = article, G: after this many closing manoeuvres "
                                  "(closing_alteration) of a target G plays against its reply "
-                                 "every period (0 = never, the article read literally; 0-5)"),
+                                 "every period (0 = never, the article read literally; "
+                                 f"{min(CLOSING_CONFIRMATIONS)}-{max(CLOSING_CONFIRMATIONS)})"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),

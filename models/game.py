@@ -686,6 +686,12 @@ class ControllerParameters:
                              f"{CLOSING_CONFIRMATIONS}")
 
     @property
+    def watches_closing(self) -> bool:
+        """Whether the controller watches for closing manoeuvres: always with the Rules; with
+        the article's reading G only, and not with ``closing_confirmations = 0``."""
+        return self.rules == "colregs" or (self.algorithm == "G" and self.closing_confirmations > 0)
+
+    @property
     def course_keeping_only(self) -> bool:
         """NG assumes only the course-keeping column of each target."""
         return self.algorithm == "NG"
@@ -1289,6 +1295,14 @@ def pursued(matrix: RiskMatrix, situation: TrackedSituation, params: ControllerP
     return replace(matrix, dcpa=dcpa, tcpa=tcpa, risk=risk)
 
 
+def _pursued_by(matrix: RiskMatrix, situation: TrackedSituation, params: ControllerParameters,
+                closing: np.ndarray, route_courses: np.ndarray | None) -> RiskMatrix:
+    """:func:`pursued` for the targets marked ``closing`` (K,), about their ``route_courses``
+    (None: their present courses)."""
+    routes = situation.target_course if route_courses is None else np.asarray(route_courses, float)
+    return pursued(matrix, situation, params, np.flatnonzero(closing), routes)
+
+
 def decide(situation: TrackedSituation, params: ControllerParameters,
            previous: int | None = None, held_row: int | None = None,
            closing: np.ndarray | None = None, route_courses: np.ndarray | None = None,
@@ -1314,8 +1328,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
         if closing is not None and params.algorithm == "G" and np.any(closing):
             # a ship seen to turn towards the own ship again and again plays the game's worst
             # case at every period, not once: G plays against that reply (closing_confirmations)
-            routes = situation.target_course if route_courses is None else np.asarray(route_courses, float)
-            keeping, matrix = matrix, pursued(matrix, situation, params, np.flatnonzero(closing), routes)
+            keeping, matrix = matrix, _pursued_by(matrix, situation, params, closing, route_courses)
             # a pursuer exploits a course held for its own sake: no hysteresis against it
             params = replace(params, hysteresis=0.0)
         decision = choose(matrix, params, previous, None, keeping)
@@ -1327,8 +1340,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
                    else np.asarray(closing, dtype=bool))
         keeping = None
         if params.algorithm == "G" and closing.any():
-            routes = situation.target_course if route_courses is None else np.asarray(route_courses, float)
-            keeping, matrix = matrix, pursued(matrix, situation, params, np.flatnonzero(closing), routes)
+            keeping, matrix = matrix, _pursued_by(matrix, situation, params, closing, route_courses)
             # against a ship that re-aims, a new best reply every period is a zig-zag it
             # exploits: hold the order in force within closing_hysteresis of the best; and at
             # fallback (b) time-ordered's latest-conflict branch only postpones a conflict a
@@ -1448,9 +1460,9 @@ class GameController:
         manoeuvre on; ``"article"``: from its ``closing_confirmations``-th, G only, and there
         are no encounters (all None when G does not watch)."""
         params = self.params
-        colregs = params.rules == "colregs"
-        if not colregs and (params.algorithm != "G" or params.closing_confirmations == 0):
+        if not params.watches_closing:
             return None, None, None
+        colregs = params.rules == "colregs"
         ids = [int(i) for i in situation.target_ids]
         known = [self.targets.get(i) for i in ids]
         previous = np.array([m.course if m else math.nan for m in known])

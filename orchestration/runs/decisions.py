@@ -45,9 +45,16 @@ DECISION_COLUMNS = ("time_s", "decision", "fallback_level", "acceptable_all", "a
                     "most_dangerous_target", "chosen_by")
 
 
+def _logged(recording: Recording) -> tuple[bool, bool, bool]:
+    """Whether the controller's recorded outputs hold a speed order, the Rules' outputs and the
+    closing flags (recorded with the Rules, and for G with ``closing_confirmations`` > 0)."""
+    columns = recording.columns
+    return (f"{CONTROLLER}.speed_order" in columns, f"{CONTROLLER}.rules_set_aside" in columns,
+            f"{CONTROLLER}.track[1].closing" in columns)
+
+
 def _target_columns(names: list[str], rules: bool = False, closing: bool = False) -> list[str]:
-    quantities = (("dcpa_nm", "tcpa_min", "encounter", "closing") if rules
-                  else ("dcpa_nm", "tcpa_min", "closing") if closing else ("dcpa_nm", "tcpa_min"))
+    quantities = ("dcpa_nm", "tcpa_min") + (("encounter",) if rules else ()) + (("closing",) if closing else ())
     return [f"{name}.{quantity}" for name in names for quantity in quantities]
 
 
@@ -72,6 +79,7 @@ def named_decision_rows(names: list[str], recording: Recording) -> list[dict]:
     def at(name: str, row: int) -> float:
         return float(recording.column(f"{CONTROLLER}.{name}")[row])
     decided = np.flatnonzero(np.diff(recording.column(count)) > 0) + 1
+    speed, rules, closing = _logged(recording)
     rows = []
     for row in decided:
         entry = {
@@ -87,9 +95,6 @@ def named_decision_rows(names: list[str], recording: Recording) -> list[dict]:
             "most_dangerous_target": int(at("most_dangerous_target", row)),
             "chosen_by": CHOICES[int(at("chosen_by", row))],
         }
-        speed = f"{CONTROLLER}.speed_order" in recording.columns
-        rules = f"{CONTROLLER}.rules_set_aside" in recording.columns
-        closing = f"{CONTROLLER}.track[1].closing" in recording.columns
         if speed:
             order = at("speed_order", row)
             entry["speed_order_kn"] = float(mps_to_knots(order)) if order >= 0.0 else None
@@ -105,7 +110,7 @@ def named_decision_rows(names: list[str], recording: Recording) -> list[dict]:
             if rules:
                 entry[f"{name}.encounter"] = _encounter_name(int(at(f"track[{k}].encounter", row)),
                                                              bool(at(f"track[{k}].released", row)))
-            if rules or closing:
+            if closing:
                 entry[f"{name}.closing"] = int(at(f"track[{k}].closing", row))
         rows.append(entry)
     return rows
@@ -127,9 +132,7 @@ def named_decisions_csv(names: list[str], recording: Recording) -> str | None:
     rows = named_decision_rows(names, recording)
     if f"{CONTROLLER}.decision_count" not in recording.columns:
         return None
-    speed = f"{CONTROLLER}.speed_order" in recording.columns
-    rules = f"{CONTROLLER}.rules_set_aside" in recording.columns
-    closing = f"{CONTROLLER}.track[1].closing" in recording.columns
+    speed, rules, closing = _logged(recording)
     columns = (list(DECISION_COLUMNS) + (["speed_order_kn"] if speed else [])
                + (["rules_set_aside", "set_aside_for"] if rules else [])
                + _target_columns(names, rules, closing))

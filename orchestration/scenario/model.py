@@ -16,7 +16,7 @@ from typing import Annotated, Literal, Optional
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, ValidationInfo, field_validator, model_validator
 
 from navgame.models.behaviour import BEHAVIOURS
-from navgame.models.game import ALGORITHMS, FALLBACKS, HEDGES, HORIZON_SCOPES, SELECTIONS
+from navgame.models.game import ALGORITHMS, CLOSING_CONFIRMATIONS, FALLBACKS, HEDGES, HORIZON_SCOPES, SELECTIONS
 from navgame.models.kinematics import position_from_range_bearing
 from navgame.models.colregs_rules import RULES
 from navgame.models.strategies import MAX_STEPS, NAMED_SETS
@@ -232,7 +232,8 @@ class Control(_Strict):
     robust_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
     #: rules = "article", G: after this many closing manoeuvres of a target G plays against its
     #: reply every period (0: never, the article read literally; docs/safe_game_control.md)
-    closing_confirmations: Annotated[int, Field(ge=0, le=5)] = 2
+    closing_confirmations: Annotated[int, Field(ge=min(CLOSING_CONFIRMATIONS),
+                                                le=max(CLOSING_CONFIRMATIONS))] = 2
     weights: Weights = Field(default_factory=Weights)
 
     @model_validator(mode="after")
