@@ -67,7 +67,12 @@ course and speed excludes giving way, and the Rules do not rank the two; the giv
 first (:attr:`RuleConstraints.duty_conflict`): the stand-on targets are treated as released
 (Rule 17(c) kept) and constrain with ``D_s`` lowered to their DCPA on the order in force
 (:attr:`RuleConstraints.distance_credit`; Rule 8(c), the action must not make that approach worse
-than standing on would). The order then sets aside the stand-on targets' rule, not Rule 2(b).
+than standing on would), except after the own strategies that leave the give-way vessel able to
+keep ``D_s`` by her own action alone (:func:`avoidable_by_give_way`, the test of Rule 17(b)):
+after those she does not constrain, the rest of the distance being hers to open (Rule 13(a): the
+overtaking vessel keeps out of the way "notwithstanding anything contained in the Rules of Part
+B"; Rule 16). If she then does not act, the own ship is released from her as before. The order
+then sets aside the stand-on targets' rule, not Rule 2(b).
 
 When no complying strategy keeps ``D_s`` (Rule 2(b): the rules give way to the safety of
 navigation), :func:`navgame.models.game.choose` takes the acceptable strategy that breaks the
@@ -175,8 +180,10 @@ class RuleConstraints:
     #: the constraints with the stand-on targets released: the give-way duty first, before
     #: Rule 2(b) (:func:`navgame.models.game.choose`); None without a conflict.
     duty_conflict: "RuleConstraints | None" = None
-    #: (K,) m added to each target's DCPA in the acceptability test, or None: in a duty
-    #: conflict, a stand-on target need only be kept as far as standing on would keep it
+    #: (K,) or (I, K) m added to each target's DCPA in the acceptability test (per own
+    #: strategy for the second), or None: in a duty conflict, a stand-on target need only be kept
+    #: as far as standing on would keep it, and not at all (inf) after an own strategy that
+    #: leaves her able to keep D_s alone
     distance_credit: np.ndarray | None = None
 
     @property
@@ -266,7 +273,8 @@ def avoidable_by_give_way(rel_north: np.ndarray, rel_east: np.ndarray, own_veloc
     then sails one of its readily apparent give-way strategies (Rule 8(b),
     :func:`_give_way_actions`: to starboard or slowing for a crossing vessel, either side for an
     overtaking one, ``overtaken`` (K,) marks the latter); the own ship keeps ``own_velocity``
-    (north, east m/s) throughout. Avoidable when some such strategy passes at ``required`` or
+    (north, east m/s: scalars, or (K,) arrays, one own velocity per target) throughout.
+    Avoidable when some such strategy passes at ``required`` or
     more and the delay leg itself does not come closer. Positions ``rel_*`` (K,) are the
     target's relative to the own ship (m).
     """
@@ -281,7 +289,8 @@ def avoidable_by_give_way(rel_north: np.ndarray, rel_east: np.ndarray, own_veloc
     allowed = np.where(np.asarray(overtaken, bool)[:, None], either[None, :], starboard[None, :])
     new_vn, new_ve = velocity(target_speed[:, None] * target_speeds[None, :],
                               target_course[:, None] + target_alterations[None, :])
-    dcpa, _ = dcpa_tcpa(north[:, None], east[:, None], new_vn - own_vn, new_ve - own_ve)
+    dcpa, _ = dcpa_tcpa(north[:, None], east[:, None], new_vn - np.asarray(own_vn, float)[..., None],
+                        new_ve - np.asarray(own_ve, float)[..., None])
     return clear_first & (allowed & (dcpa >= required)).any(axis=1)
 
 

@@ -1047,12 +1047,14 @@ def assumed_by_rules(matrix: RiskMatrix, constraints: RuleConstraints) -> RiskMa
     0 (the maximiser drops it, :func:`dominated_columns`) and, like every strategy of a target
     that does not constrain (a stand-on own ship not yet released), DCPA = inf (it never makes
     an own strategy unacceptable); a target's ``distance_credit`` is added to its DCPA (it
-    lowers the distance the own ship must keep from it)."""
+    lowers the distance the own ship must keep from it; (I, K): per own strategy, inf where the
+    target is left to keep out of the way, :func:`left_to_give_way`)."""
     ignored = ~constraints.column_assumed[None, :, :]
     unconstrained = ~constraints.constrains[None, :, None]
     dcpa = matrix.dcpa
     if constraints.distance_credit is not None:
-        dcpa = dcpa + constraints.distance_credit[None, :, None]
+        credit = constraints.distance_credit
+        dcpa = dcpa + (credit[:, :, None] if credit.ndim == 2 else credit[None, :, None])
     return replace(matrix, risk=np.where(ignored, 0.0, matrix.risk),
                    dcpa=np.where(ignored | unconstrained, np.inf, dcpa))
 
@@ -1232,9 +1234,39 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         # (0.055 nm); constraining with D_s, no starboard turn was acceptable and the own ship
         # turned to port for the crossing ships it had to give way to
         credit = np.where(holding, np.maximum(required - dcpa[held_row], 0.0), 0.0)
+        # ... except where she is left able to keep D_s by her own action alone (Rule 17(b)'s
+        # test, against the own strategy held): then the rest is hers to open (Rule 13(a), 16).
+        # Measured (docs/colregs_control.md, *Left to the give-way vessel*): with the credit
+        # alone every complying turn for the head-on and crossing ships brought a COLREG
+        # overtaker nearer than standing on, and the own ship turned to port for them
+        # (multi_6_mixed seed 1: -50 deg at 60 s; give-way to starboard 96.8 -> 100 %)
+        credit = np.where(left_to_give_way(situation, params, matrix, holding, encounters, required),
+                          np.inf, credit[None, :])
         constraints = replace(constraints, duty_conflict=replace(constraints_with(released | holding),
                                                                  distance_credit=credit))
     return constraints
+
+
+def left_to_give_way(situation: TrackedSituation, params: ControllerParameters, matrix: RiskMatrix,
+                     targets: np.ndarray, encounters: np.ndarray, required: float) -> np.ndarray:
+    """(I, K) whether target k of ``targets`` (K,) bool, a give-way vessel to the own ship,
+    can still keep ``required`` by her own action alone when the own ship takes strategy i
+    (:func:`navgame.models.colregs_rules.avoidable_by_give_way`, her delay
+    ``release_lookahead``); False for the other targets."""
+    rows = matrix.own_alterations.size
+    left = np.zeros((rows, situation.target_count), dtype=bool)
+    ks = np.flatnonzero(targets)
+    if ks.size == 0:
+        return left
+    speed = (params.reference_speed or situation.own_speed) * matrix.own_speed_factors
+    own_vn, own_ve = velocity(speed, params.reference_course + matrix.own_alterations)
+    i, k = np.repeat(np.arange(rows), ks.size), np.tile(ks, rows)
+    left[i, k] = avoidable_by_give_way(
+        situation.target_north[k] - situation.own_north, situation.target_east[k] - situation.own_east,
+        (own_vn[i], own_ve[i]), situation.target_speed[k], situation.target_course[k],
+        encounters[k] == int(Encounter.OVERTAKEN), matrix.target_alterations,
+        matrix.target_speed_factors, required, params.colregs.release_lookahead, params.colregs)
+    return left
 
 
 def acceptable_per_target(matrix: RiskMatrix, params: ControllerParameters,

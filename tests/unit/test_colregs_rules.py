@@ -240,22 +240,92 @@ def test_with_conflicting_duties_the_own_ship_gives_way_before_setting_the_rules
     assert not alone.rules_set_aside and not alone.set_aside.any()
 
 
-def test_in_a_duty_conflict_the_action_does_not_worsen_the_stand_on_approach():
-    """The stand-on target constrains with D_s lowered to its DCPA on the order in force: of the
-    give-way actions, some would bring the fast ship astern closer than standing on would, and
-    the one taken does not."""
-    from navgame.models.risk import risk_matrix
-    targets = [(12, 270, 5.0, 45), (20, 0, 1.9, 165)]     # give way ahead, a fast ship astern
+def _left_and_astern(targets, encounters):
+    """left_to_give_way for the second target, and its course-keeping DCPA (nm), per own
+    strategy, on the colregs action space."""
+    from navgame.models.game import _risk_matrix, left_to_give_way
+    params = ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs",
+                                  reference_speed=OWN_SPEED)
+    situation = _situation(targets)
+    matrix = _risk_matrix(situation, params)
+    required = params.safe_distance + params.safe_distance_margin
+    left = left_to_give_way(situation, params, matrix, np.array([False, True]), np.array(encounters),
+                            required)
+    assert not left[:, 0].any()                      # only the targets asked for
+    return left[:, 1], matrix.dcpa[:, 1, COLREGS.course_keeping_index] / 1852.0
+
+
+def test_in_a_duty_conflict_the_action_does_not_worsen_an_approach_the_give_way_vessel_cannot_open():
+    """The stand-on target constrains with D_s lowered to its DCPA on the order in force, for
+    the own strategies after which she could no longer keep D_s by her own action alone: a fast
+    ship 1.6 nm astern can open some of the give-way turns and not others. Both kinds lower her
+    DCPA below standing on; the credit is infinite (she is left to keep out of the way) exactly
+    for the first, and finite for the second."""
+    from navgame.models.game import _risk_matrix, colregs_constraints
+    targets = [(12, 270, 5.0, 45), (20, 0, 1.6, 170)]     # give way ahead, a fast ship astern
+    left, astern = _left_and_astern(targets, [Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKEN])
+    give_way = COLREGS.own_alterations >= math.radians(30.0) - 1e-9
+    below = astern < min(1.0, astern[0]) - 1e-3
+    assert (give_way & below & left).any() and (give_way & below & ~left).any()
+    params = ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs",
+                                  reference_speed=OWN_SPEED)
+    situation = _situation(targets)
+    matrix = _risk_matrix(situation, params)
+    conflict = colregs_constraints(situation, params, matrix, 0).duty_conflict
+    credit = conflict.distance_credit / 1852.0
+    assert credit.shape == (COLREGS.own_alterations.size, 2) and not credit[:, 0].any()
+    assert np.array_equal(np.isinf(credit[:, 1]), left)
+    assert np.allclose(credit[~left, 1], max(1.0 - astern[0], 0.0))
     decision = _decide(targets, "colregs", "G")
     assert decision.encounters.tolist() == [Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKEN]
-    assert not decision.rules_set_aside and _deg(decision) >= 0.0
-    matrix = risk_matrix(_situation(targets), COLREGS, 0.0, nm_to_m(1.0), 360.0,
-                         reference_speed=OWN_SPEED)
-    astern = matrix.dcpa[:, 1, COLREGS.course_keeping_index]
-    bound = min(nm_to_m(1.0), astern[0])            # standing on (row 0, the order in force)
-    give_way = (COLREGS.own_alterations >= math.radians(30.0) - 1e-9)
-    assert (astern[give_way] < bound - 1.0).any()   # the check can fail
-    assert astern[decision.strategy_index] >= bound - 1e-6
+    assert not decision.rules_set_aside and _deg(decision) >= 30.0 - 1e-9
+    assert left[decision.strategy_index] or astern[decision.strategy_index] >= min(1.0, astern[0]) - 1e-6
+
+
+def test_in_a_duty_conflict_the_give_way_vessel_astern_is_left_to_keep_out_of_the_way():
+    """Rule 14 (a ship ahead, head-on: alter to starboard) while a fast ship 1.8 nm on the
+    starboard quarter overtakes (Rule 13: she keeps out of the way). Every starboard turn brings
+    her closer than standing on would, but she can still keep D_s by her own action after any
+    of them: the own ship turns to starboard and complies. With the credit alone (no strategy
+    left to her, as before) it set the rules aside and turned to port for the head-on ship;
+    measured on multi_6_mixed with COLREG targets (docs/colregs_control.md, *Left to the
+    give-way vessel*)."""
+    import navgame.models.game as game
+    targets = [(12, 180, 5.0, 10), (20, 0, 1.8, 160)]
+    left, astern = _left_and_astern(targets, [Encounter.HEAD_ON, Encounter.OVERTAKEN])
+    decision = _decide(targets, "colregs", "G")
+    assert decision.encounters.tolist() == [Encounter.HEAD_ON, Encounter.OVERTAKEN]
+    assert not decision.rules_set_aside and decision.set_aside.tolist() == [False, True]
+    assert _deg(decision) >= 30.0 - 1e-9
+    assert astern[decision.strategy_index] < astern[0] and left[decision.strategy_index]
+    original = game.left_to_give_way
+    try:
+        game.left_to_give_way = lambda situation, *a: np.zeros(
+            (COLREGS.own_alterations.size, situation.target_count), dtype=bool)
+        credit_only = _decide(targets, "colregs", "G")
+    finally:
+        game.left_to_give_way = original
+    assert credit_only.rules_set_aside and _deg(credit_only) < 0.0
+
+
+def test_avoidable_by_give_way_takes_one_own_velocity_per_target():
+    """left_to_give_way asks for every (own strategy, target) pair in one call: per-target own
+    velocities give what one call per own velocity gives."""
+    from navgame.models.colregs_rules import avoidable_by_give_way
+    from navgame.models.kinematics import velocity
+    rng = np.random.default_rng(16)
+    n = 40
+    bearing, rng_m = rng.uniform(-math.pi, math.pi, n), nm_to_m(rng.uniform(0.8, 4.0, n))
+    north, east = rng_m * np.cos(bearing), rng_m * np.sin(bearing)
+    speed, course = knots_to_mps(rng.uniform(5, 22, n)), rng.uniform(0, 2 * math.pi, n)
+    overtaken = rng.random(n) < 0.5
+    own_vn, own_ve = velocity(knots_to_mps(rng.uniform(3, 15, n)), rng.uniform(0, 2 * math.pi, n))
+    args = (COLREGS.target_alterations, COLREGS.target_speed_factors, nm_to_m(1.0), 120.0, RuleParameters())
+    together = avoidable_by_give_way(north, east, (own_vn, own_ve), speed, course, overtaken, *args)
+    one_by_one = [bool(avoidable_by_give_way(north[[k]], east[[k]], (float(own_vn[k]), float(own_ve[k])),
+                                             speed[[k]], course[[k]], overtaken[[k]], *args)[0])
+                  for k in range(n)]
+    assert together.tolist() == one_by_one and 0 < together.sum() < n
 
 
 def test_against_ships_that_close_fallback_b_takes_the_largest_dcpa_not_the_latest_conflict():
