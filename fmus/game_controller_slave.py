@@ -29,7 +29,8 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost``, ``plan_hysteresis``,
   ``release_lookahead``, ``closing_alteration``, ``closing_hysteresis`` and ``departure_gain``;
   ``closing_confirmations`` (Integer, 0-5, rules = article, G: how many closing manoeuvres make
-  a target a pursuer G plays against; 0 = never).
+  a target a pursuer G plays against, 0 = never; rules = colregs: how many confirm a closing
+  target, before which G at fallback b first keeps D_s from every target on its course, 0 and 1 = the first).
 * outputs ``course_order``, ``speed_order`` (m/s; -1 = no order: connect it to the
   ShipDynamics ``speed_order``, which then keeps its speed), ``course_alteration`` (rad),
   ``game_value``, ``max_risk``,
@@ -153,8 +154,10 @@ INTEGER_PARAMETERS = (
     ("rules", 0, "0 = article (the article's game), 1 = colregs (Rules 8, 13-17 in the decision)"),
     ("closing_confirmations", 2, "rules = article, G: after this many closing manoeuvres "
                                  "(closing_alteration) of a target G plays against its reply "
-                                 "every period (0 = never, the article read literally; "
-                                 f"{min(CLOSING_CONFIRMATIONS)}-{max(CLOSING_CONFIRMATIONS)})"),
+                                 "every period (0 = never, the article read literally); rules = "
+                                 "colregs: this many confirm a closing target, before which G at "
+                                 "fallback b first keeps D_s from every target on its course (0, 1 = the "
+                                 f"first; {min(CLOSING_CONFIRMATIONS)}-{max(CLOSING_CONFIRMATIONS)})"),
 )
 OWN_INPUTS = (
     ("own.course", "rad", "measured own course over ground"),

@@ -65,7 +65,9 @@ What is taken at each level (``chosen_by``, :data:`CHOICES`):
   article read literally);
 * with ``rules = "colregs"`` and a target seen to close (:func:`decide`), G's default
   ``time-ordered`` fallback takes max-dcpa on the pursuit prediction: a pursuer renews its
-  conflict every period, so postponing it gains nothing;
+  conflict every period, so postponing it gains nothing; while no target seen to close is
+  confirmed by ``closing_confirmations`` manoeuvres, among the strategies that keep ``D_s``
+  from every target on its present course when there are any (:func:`_safe_from_the_others`);
 * with ``rules = "article"``, G plays a target seen to alter towards the own ship
   ``closing_confirmations`` times (default 2) as a pursuer that re-aims every period
   (:func:`pursued`, :class:`GameController`);
@@ -600,8 +602,14 @@ class ControllerParameters:
         overtaker's return to its route after giving way counted as closing and G passed two
         more COLREG targets closer than D_s; 2 changes no run with course-keeping, COLREG or
         random targets, and no Table 1 run (measured without ``hysteresis``). With ``rules =
-        "colregs"`` one manoeuvre suffices,
-        as it also releases a stand-on own ship (Rule 17(a)(ii)); this parameter is not used.
+        "colregs"`` one manoeuvre makes a target closing (it releases a stand-on own ship, Rule
+        17(a)(ii), and G plays it as a pursuer at once), and this many (0 and 1: the first)
+        *confirm* it: until then, where every strategy lets it force a close approach
+        (fallback level 2), G first keeps ``D_s`` from every target on its present course
+        (:func:`_safe_from_the_others`): one manoeuvre may be a COLREG ship re-planning its
+        give-way. Measured (docs/colregs_control.md, *Safe from the others first*): the one
+        COLREG-target violation left (0.402 nm) passes at 1.058 nm; adversarial collisions 2 ->
+        4 of 138.
     hysteresis
         At fallback levels 1 and 2 the order in force is kept while it is still a candidate and
         its distance score is within this (m) of the best (:func:`_held`, ``chosen_by =
@@ -925,7 +933,8 @@ def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: in
 
 
 def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None = None,
-           constraints: RuleConstraints | None = None, keeping: RiskMatrix | None = None) -> Decision:
+           constraints: RuleConstraints | None = None, keeping: RiskMatrix | None = None,
+           pursuers: np.ndarray | None = None) -> Decision:
     """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4); ``previous`` is
     the row of the order in force (for the hysteresis of the fallback levels), None at the first.
 
@@ -934,7 +943,9 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     (:func:`assumed_by_rules`); when none of them is acceptable even against course keeping,
     Rule 2(b): among all strategies, the acceptable ones that break the fewest rules.
     ``keeping``: the matrix before the pursuit prediction (:func:`pursued`; None: there is
-    none), which breaks max-dcpa's near-ties (:func:`max_dcpa_strategy`).
+    none), which breaks max-dcpa's near-ties (:func:`max_dcpa_strategy`); ``pursuers`` (K,):
+    the pursued targets not yet confirmed, whose worst case at fallback level 2 does not
+    outweigh keeping ``D_s`` from every target on its course (:func:`_safe_from_the_others`).
     """
     if constraints is None:
         return _choose(matrix, params, previous, matrix, None, keeping=keeping)
@@ -948,10 +959,49 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
         in_force = constraints.duty_conflict if constraints.duty_conflict is not None else constraints
         kept = _kept_within_rules(matrix, params, previous, in_force, departed)
         decision, set_aside = (departed, True) if kept is None else (kept, False)
+    safe = _safe_from_the_others(decision, matrix, keeping, params, pursuers, constraints)
+    if safe is not None:
+        decision = safe
+        set_aside = bool((~constraints.row_complies[decision.strategy_index]).any())
     return replace(decision, encounters=_readonly_codes(constraints.encounters),
                    released=constraints.released.copy(),
                    set_aside=~constraints.row_complies[decision.strategy_index],
                    rules_set_aside=bool(set_aside))
+
+
+def _safe_from_the_others(decision: Decision, matrix: RiskMatrix, keeping: RiskMatrix | None,
+                          params: ControllerParameters, pursuers: np.ndarray | None,
+                          constraints: RuleConstraints) -> Decision | None:
+    """At fallback level 2 against ``pursuers`` (K,; :func:`pursued`), the decision among the
+    strategies that keep ``D_s`` + margin from every target on its present course (on
+    ``keeping``, the pursuers' courses too: NG's acceptable set), if there are any and the
+    decision is not one of them; None otherwise.
+
+    Of those, the fewest rules broken, then max-dcpa on the pursuit prediction: the largest
+    distance the pursuers can be held to. Why: when every strategy lets a pursuer force a close
+    approach, max-dcpa over all targets traded the distances of ships that keep their course
+    for a few metres of the pursuer's worst case (``multi_5_mixed`` s3, COLREG targets: -60 to
+    -40 deg at full speed against an overtaker flagged once, the predicted DCPA of the crossing
+    ship from port falling from 0.75 to 0.12 nm, 0.402 nm passed; docs/colregs_control.md, *Safe from the others first*). Only for a
+    target seen to close once (a COLREG ship re-planning its give-way can be): against one
+    seen to close again (``closing_confirmations``) max-dcpa over every target stands."""
+    if decision.fallback_level != 2 or keeping is None or pursuers is None or not np.any(pursuers):
+        return None
+    # every target on its present course, the pursuers too: it is their worst case that is
+    # set aside, not their course
+    safe = acceptable_strategies(keeping, params.safe_distance, params.decision_horizon, True,
+                                 params.safe_distance_margin, params.horizon_scope)
+    if not safe.any() or safe[decision.strategy_index]:
+        return None
+    safe = fewest_broken(safe, constraints.broken_rules())
+    worst = _keeping_worst_dcpa(matrix, params.decision_horizon, params.horizon_scope)
+    row = _first_largest(worst, np.flatnonzero(safe), 1.0)
+    return _with_row(decision, params, row, "max-dcpa", matrix, matrix)
+
+
+def _marked(flags: np.ndarray | None, like: np.ndarray) -> np.ndarray:
+    """``flags`` as a bool array shaped like ``like``; all False for None."""
+    return np.zeros_like(like, dtype=bool) if flags is None else np.asarray(flags, dtype=bool)
 
 
 def _complying_decision(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
@@ -1338,7 +1388,8 @@ def _pursued_by(matrix: RiskMatrix, situation: TrackedSituation, params: Control
 def decide(situation: TrackedSituation, params: ControllerParameters,
            previous: int | None = None, held_row: int | None = None,
            closing: np.ndarray | None = None, route_courses: np.ndarray | None = None,
-           previous_encounters: np.ndarray | None = None) -> Decision:
+           previous_encounters: np.ndarray | None = None,
+           confirmed: np.ndarray | None = None) -> Decision:
     """One decision of game (G) or non-game (NG) control from the tracked situation.
 
     Builds the risk matrix (eq. 6), the acceptable set, solves the game (eq. 7; eq. 8 for NG)
@@ -1350,7 +1401,10 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
     (K,) their estimated routes (:class:`TargetMemory`; None: their present courses): G plays
     against their reply at every period (:func:`pursued`), and with ``rules = "colregs"`` they
     release a stand-on own ship; ``previous_encounters`` (K,) their encounters at the previous
-    decision (an overtaking one is kept until past and clear, :func:`colregs_constraints`).
+    decision (an overtaking one is kept until past and clear, :func:`colregs_constraints`);
+    ``confirmed`` (K,) the closing targets seen to close ``closing_confirmations`` times (None:
+    none), against which G's fallback level 2 is max-dcpa over every target; against the others
+    it first keeps ``D_s`` from every target on its present course (:func:`_safe_from_the_others`).
     """
     if situation.target_count == 0:
         return _no_threat_decision(params)
@@ -1388,7 +1442,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
                              colregs=replace(params.colregs, departure_gain=0.0))
         decision = choose(matrix, params, previous,
                           colregs_constraints(situation, params, matrix, held, closing, previous_encounters),
-                          keeping)
+                          keeping, None if keeping is None else closing & ~_marked(confirmed, closing))
         decision = replace(decision, closing=closing.copy())
     if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
         decision = replace(decision, speed_order=decision.speed_factor * situation.own_speed)
@@ -1473,8 +1527,9 @@ class GameController:
         held = self.last_decision is not None and self.last_decision.chosen_by != "no-threat"
         previous = self.last_decision.strategy_index if held else None
         in_force = 0 if self.last_decision is None else self.last_decision.strategy_index
-        closing, routes, encounters = self._remembered(situation)
-        self.last_decision = decide(situation, self.params, previous, in_force, closing, routes, encounters)
+        closing, routes, encounters, confirmed = self._remembered(situation)
+        self.last_decision = decide(situation, self.params, previous, in_force, closing, routes, encounters,
+                                    confirmed)
         if encounters is not None:
             for i, code in zip(situation.target_ids, self.last_decision.encounters):
                 self.targets[int(i)].encounter = int(code)
@@ -1485,15 +1540,16 @@ class GameController:
         return self.last_decision
 
     def _remembered(self, situation: TrackedSituation) -> tuple[np.ndarray | None, np.ndarray | None,
-                                                                np.ndarray | None]:
+                                                                np.ndarray | None, np.ndarray | None]:
         """Closing targets, route courses and the encounters of the last decision, per target of
         ``situation``; the memory then holds this decision's courses (a target no longer
-        tracked is forgotten). ``rules = "colregs"``: a target is closing from its first closing
+        tracked is forgotten), and the closing targets confirmed by ``closing_confirmations``
+        manoeuvres. ``rules = "colregs"``: a target is closing from its first closing
         manoeuvre on; ``"article"``: from its ``closing_confirmations``-th, G only, and there
         are no encounters (all None when G does not watch)."""
         params = self.params
         if not params.watches_closing:
-            return None, None, None
+            return None, None, None, None
         colregs = params.rules == "colregs"
         ids = [int(i) for i in situation.target_ids]
         known = [self.targets.get(i) for i in ids]
@@ -1518,4 +1574,4 @@ class GameController:
         self.targets = memory
         routes = np.array([memory[i].route_course for i in ids], dtype=float)
         encounters = np.array([memory[i].encounter for i in ids], dtype=int) if colregs else None
-        return closing, routes, encounters
+        return closing, routes, encounters, closing & (closings >= max(params.closing_confirmations, 1))

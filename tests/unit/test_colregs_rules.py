@@ -345,6 +345,30 @@ def test_against_ships_that_close_fallback_b_takes_the_largest_dcpa_not_the_late
     assert latest.chosen_by == "latest-conflict" and latest.strategy_index != default.strategy_index
 
 
+def test_against_a_ship_seen_to_close_once_every_ship_on_its_course_is_kept_at_d_s_first():
+    """A 20-kn ship 3 nm on the port bow, seen to close once, can force a close approach
+    whatever the own ship does (fallback level 2 on the pursuit prediction); a ship 2.5 nm ahead
+    keeps her course. Confirmed (a second manoeuvre, ``closing_confirmations``), max-dcpa over
+    every target holds the pursuer's worst case at 0.78 nm and brings the ship ahead to 0.86 nm.
+    A single closing manoeuvre may be a COLREG ship re-planning its give-way: the own ship first
+    keeps D_s from every ship on its present course (the pursuer's too), and of those
+    strategies takes the one the pursuer can be held farthest from, at the cost of her worst
+    case. Both sides are asserted."""
+    from navgame.models.game import _risk_matrix
+    situation = _situation([(20, 170, 3.0, -60), (12, 140, 2.5, 0)])
+    params = ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs",
+                                  reference_speed=OWN_SPEED)
+    course_keeping = _risk_matrix(situation, params).dcpa[:, :, COLREGS.course_keeping_index]
+    closing = np.array([True, False])
+    once = decide(situation, params, closing=closing, confirmed=np.array([False, False]))
+    twice = decide(situation, params, closing=closing, confirmed=closing)
+    assert once.fallback_level == 2 and twice.fallback_level == 2
+    assert (course_keeping[once.strategy_index] >= nm_to_m(1.0)).all()   # every ship on its course
+    assert course_keeping[twice.strategy_index, 1] < nm_to_m(0.9)        # the check can fail
+    assert twice.predicted_dcpa[0] > once.predicted_dcpa[0]              # the pursuer's worst case
+    assert decide(situation, params, closing=closing).strategy_index == once.strategy_index
+
+
 def test_rule_2b_departs_from_the_rules_only_for_a_real_gain_in_distance():
     """When no complying strategy is acceptable, the rule-breaking acceptable one is taken only
     if it raises the smallest course-keeping DCPA by ``departure_gain`` (0.1 nm) or more over
