@@ -982,9 +982,10 @@ def _safe_from_the_others(decision: Decision, matrix: RiskMatrix, keeping: RiskM
     approach, max-dcpa over all targets traded the distances of ships that keep their course
     for a few metres of the pursuer's worst case (``multi_5_mixed`` s3, COLREG targets: -60 to
     -40 deg at full speed against an overtaker flagged once, the predicted DCPA of the crossing
-    ship from port falling from 0.75 to 0.12 nm, 0.402 nm passed; docs/colregs_control.md, *Safe from the others first*). Only for a
-    target seen to close once (a COLREG ship re-planning its give-way can be): against one
-    seen to close again (``closing_confirmations``) max-dcpa over every target stands."""
+    ship from port falling from 0.75 to 0.12 nm, 0.402 nm passed; docs/colregs_control.md,
+    *Safe from the others first*). Only for a target seen to close once (a COLREG ship
+    re-planning its give-way can be): against one seen to close again
+    (``closing_confirmations``) max-dcpa over every target stands."""
     if decision.fallback_level != 2 or keeping is None or pursuers is None or not np.any(pursuers):
         return None
     # every target on its present course, the pursuers too: it is their worst case that is
@@ -997,11 +998,6 @@ def _safe_from_the_others(decision: Decision, matrix: RiskMatrix, keeping: RiskM
     worst = _keeping_worst_dcpa(matrix, params.decision_horizon, params.horizon_scope)
     row = _first_largest(worst, np.flatnonzero(safe), 1.0)
     return _with_row(decision, params, row, "max-dcpa", matrix, matrix)
-
-
-def _marked(flags: np.ndarray | None, like: np.ndarray) -> np.ndarray:
-    """``flags`` as a bool array shaped like ``like``; all False for None."""
-    return np.zeros_like(like, dtype=bool) if flags is None else np.asarray(flags, dtype=bool)
 
 
 def _complying_decision(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
@@ -1195,6 +1191,15 @@ def _subset(situation: TrackedSituation, targets: np.ndarray) -> TrackedSituatio
                             situation.target_course[targets])
 
 
+def _own_strategy_motion(situation: TrackedSituation, params: ControllerParameters,
+                         matrix: RiskMatrix) -> tuple[np.ndarray, np.ndarray]:
+    """(I,) speed (m/s) and course (rad) of each own strategy of ``matrix``: its speed
+    fraction of the reference speed (the measured speed without one) and its alteration from
+    the reference course."""
+    speed = (params.reference_speed or situation.own_speed) * matrix.own_speed_factors
+    return speed, params.reference_course + matrix.own_alterations
+
+
 def colregs_constraints(situation: TrackedSituation, params: ControllerParameters,
                         matrix: RiskMatrix, held_row: int,
                         closing: np.ndarray | None = None,
@@ -1246,8 +1251,8 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         # Rule 17(b): inside the backstop range, released once the give-way vessel can no
         # longer keep D_s by her own action alone (a fast overtaking ship 1.9 nm astern, 14 min
         # from its CPA, can; a 2-nm range alone released the own ship from it at once)
-        speed = (params.reference_speed or situation.own_speed) * matrix.own_speed_factors[held_row]
-        own_velocity = velocity(speed, params.reference_course + matrix.own_alterations[held_row])
+        speed, course = _own_strategy_motion(situation, params, matrix)
+        own_velocity = velocity(speed[held_row], course[held_row])
         released[near] = ~avoidable_by_give_way(
             situation.target_north[near] - situation.own_north,
             situation.target_east[near] - situation.own_east, own_velocity,
@@ -1308,8 +1313,7 @@ def left_to_give_way(situation: TrackedSituation, params: ControllerParameters, 
     ks = np.flatnonzero(targets)
     if ks.size == 0:
         return left
-    speed = (params.reference_speed or situation.own_speed) * matrix.own_speed_factors
-    own_vn, own_ve = velocity(speed, params.reference_course + matrix.own_alterations)
+    own_vn, own_ve = velocity(*_own_strategy_motion(situation, params, matrix))
     i, k = np.repeat(np.arange(rows), ks.size), np.tile(ks, rows)
     left[i, k] = avoidable_by_give_way(
         situation.target_north[k] - situation.own_north, situation.target_east[k] - situation.own_east,
@@ -1351,8 +1355,7 @@ def pursued(matrix: RiskMatrix, situation: TrackedSituation, params: ControllerP
     """
     if targets.size == 0:
         return matrix
-    own_speed = (params.reference_speed or situation.own_speed) * matrix.own_speed_factors
-    own_course = params.reference_course + matrix.own_alterations
+    own_speed, own_course = _own_strategy_motion(situation, params, matrix)
     lag = params.advance_time + own_speed_lag(own_speed, situation.own_speed, params.speed_change_rate)
     v_now = velocity(situation.own_speed, situation.own_course)
     v_new = velocity(own_speed, own_course)
@@ -1424,6 +1427,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
         held = held_row if held_row is not None else (previous if previous is not None else 0)
         closing = (np.zeros(situation.target_count, dtype=bool) if closing is None
                    else np.asarray(closing, dtype=bool))
+        unconfirmed = closing if confirmed is None else closing & ~np.asarray(confirmed, dtype=bool)
         keeping = None
         if params.algorithm == "G" and closing.any():
             keeping, matrix = matrix, _pursued_by(matrix, situation, params, closing, route_courses)
@@ -1442,7 +1446,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
                              colregs=replace(params.colregs, departure_gain=0.0))
         decision = choose(matrix, params, previous,
                           colregs_constraints(situation, params, matrix, held, closing, previous_encounters),
-                          keeping, None if keeping is None else closing & ~_marked(confirmed, closing))
+                          keeping, None if keeping is None else unconfirmed)
         decision = replace(decision, closing=closing.copy())
     if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
         decision = replace(decision, speed_order=decision.speed_factor * situation.own_speed)
