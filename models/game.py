@@ -962,7 +962,10 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     safe = _safe_from_the_others(decision, matrix, keeping, params, pursuers, constraints)
     if safe is not None:
         decision = safe
-        set_aside = bool((~constraints.row_complies[decision.strategy_index]).any())
+        # as for the other orders: in a duty conflict the stand-on targets' rule gives way to
+        # the give-way duty (logged in set_aside only), not to Rule 2(b)
+        in_force = constraints.duty_conflict if constraints.duty_conflict is not None else constraints
+        set_aside = bool((~in_force.row_complies[decision.strategy_index]).any())
     return replace(decision, encounters=_readonly_codes(constraints.encounters),
                    released=constraints.released.copy(),
                    set_aside=~constraints.row_complies[decision.strategy_index],

@@ -369,6 +369,46 @@ def test_against_a_ship_seen_to_close_once_every_ship_on_its_course_is_kept_at_d
     assert decide(situation, params, closing=closing).strategy_index == once.strategy_index
 
 
+def test_safe_first_in_a_duty_conflict_sets_aside_the_stand_on_rule_for_the_give_way_duty_only():
+    """Three own strategies (-10, 0, +10 deg); a pursuer seen to close once (0) and a stand-on
+    target in a duty conflict (1). On the pursuit prediction nothing is acceptable (fallback level
+    2); on the ships' courses only +10 deg keeps D_s + margin from both, so safe-first takes it.
+    It breaks "keep course and speed" towards 1, which the give-way duty sets aside (+10 deg
+    complies once 1 is treated as released, Rule 17(c)): logged in ``set_aside``, not as Rule
+    2(b)'s ``rules_set_aside``, as for the other orders of a duty conflict."""
+    from navgame.models.colregs_rules import RuleConstraints
+    from navgame.models.game import choose
+    from navgame.models.risk import RiskMatrix
+
+    def matrix(pursuer_dcpa):
+        dcpa = np.array([pursuer_dcpa, [500.0, 800.0, 2000.0]]).T.reshape(3, 2, 1)
+        return RiskMatrix(risk=np.zeros_like(dcpa), dcpa=dcpa, tcpa=np.full_like(dcpa, 600.0),
+                          ranges=np.full(2, nm_to_m(3.0)), own_alterations=np.radians([-10.0, 0.0, 10.0]),
+                          target_alterations=np.zeros(1), course_keeping_index=0)
+
+    def constraints(stand_on_complies, conflict=None):
+        return RuleConstraints(encounters=np.array([0, int(Encounter.CROSSING_STAND_ON)]),
+                               released=np.array([True, conflict is None]),
+                               row_complies=np.array([[True, ok] for ok in stand_on_complies]),
+                               column_assumed=np.ones((2, 1), dtype=bool),
+                               constrains=np.array([True, conflict is None]), held_row=1,
+                               duty_conflict=conflict)
+    released = constraints([False, True, True])                 # Rule 17(c): no port turn
+    rules = constraints([False, True, False], conflict=released)  # keep course and speed
+    params = ControllerParameters(algorithm="G", rules="colregs")
+    decision = choose(matrix([300.0, 200.0, 100.0]), params, 1, rules,
+                      keeping=matrix([1500.0, 1500.0, 2500.0]), pursuers=np.array([True, False]))
+    assert decision.fallback_level == 2 and _deg(decision) == pytest.approx(10.0)
+    assert decision.set_aside.tolist() == [False, True]
+    assert not decision.rules_set_aside
+    # the check can fail: without the conflict the same order sets the stand-on rule aside
+    alone = replace(rules, duty_conflict=None, released=np.array([True, True]),
+                    constrains=np.array([True, True]))
+    decision = choose(matrix([300.0, 200.0, 100.0]), params, 1, alone,
+                      keeping=matrix([1500.0, 1500.0, 2500.0]), pursuers=np.array([True, False]))
+    assert _deg(decision) == pytest.approx(10.0) and decision.rules_set_aside
+
+
 def test_rule_2b_departs_from_the_rules_only_for_a_real_gain_in_distance():
     """When no complying strategy is acceptable, the rule-breaking acceptable one is taken only
     if it raises the smallest course-keeping DCPA by ``departure_gain`` (0.1 nm) or more over
