@@ -27,7 +27,7 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``speed_change_rate``, and ``rules`` (Integer: 0 = article, 1 = colregs) with the Rules'
   ``head_on_sector``, ``overtaking_sector``, ``apparent_alteration``,
   ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost``, ``plan_hysteresis``,
-  ``release_lookahead``, ``closing_alteration``, ``closing_hysteresis`` and ``departure_gain``;
+  ``release_lookahead``, ``stand_on_action_time``, ``stand_on_wait``, ``closing_alteration``, ``closing_hysteresis`` and ``departure_gain``;
   ``closing_confirmations`` (Integer, 0-5, rules = article, G: how many closing manoeuvres make
   a target a pursuer G plays against, 0 = never; rules = colregs: how many confirm a closing
   target, before which G at fallback b first keeps D_s from every target on its course, 0 and 1 = the first).
@@ -108,6 +108,12 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
                                       "and costs at most this more than the cheapest (rad; Rule 8(b))"),
     ("release_lookahead", 120.0, "rules = colregs: a stand-on own ship is released when, holding "
                                  "its order this much longer, nothing would keep D_s (s; Rule 17)"),
+    ("stand_on_action_time", 600.0, "rules = colregs: a stand-on own ship is released from a give-way "
+                                    "vessel still on a collision course with its CPA at most this "
+                                    "far ahead, once it has stood on for her stand_on_wait (s; Rule "
+                                    "17(a)(ii); 0 = off)"),
+    ("stand_on_wait", 180.0, "rules = colregs: how long the own ship stands on for a give-way vessel "
+                             "on a collision course before stand_on_action_time can release it (s)"),
     ("closing_alteration", math.radians(10.0), "a target whose course changes this much towards "
                                                "the own ship between decisions makes a closing "
                                                "manoeuvre (rad; Rule 17(a)(ii); rules = article: "
@@ -134,6 +140,7 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
                    "reference_speed": "m/s", "speed_change_rate": "m/s2", "head_on_sector": "rad",
                    "overtaking_sector": "rad", "apparent_alteration": "rad",
                    "stand_on_release_range": "m", "hold_cost": "rad", "release_lookahead": "s",
+                   "stand_on_action_time": "s", "stand_on_wait": "s",
                    "closing_alteration": "rad", "closing_hysteresis": "m", "departure_gain": "m",
                    "plan_hysteresis": "m", "robust_margin": "m",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}

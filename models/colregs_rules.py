@@ -40,8 +40,15 @@ moving by metres between decisions, a plan on the margin's edge was dropped and 
 +40°, −40° in six decisions, 0.981 nm; held, 1.084 nm; docs/colregs_control.md).
 
 *Release* (Rule 17(a)(ii) and (b)): a stand-on own ship may act once the give-way vessel is
-evidently not acting. navgame releases it shortly before the last moment at which its own
-action alone can still keep ``D_s``: when, after holding its order for ``release_lookahead``
+evidently not acting. navgame releases it when the give-way vessel is still on a collision course
+(``DCPA < D_s`` + margin on the order in force) with its CPA at most ``stand_on_action_time``
+(10 min) ahead although the own ship has stood on for it for ``stand_on_wait`` (3 min, three
+decisions) or more: she has had time to act and has not (Rule 17(a)(ii), "as soon as it becomes
+apparent"; the wait keeps a ship first seen that close from releasing the own ship at once). Measured
+(docs/colregs_control.md, *Stand-on: act when the give-way vessel evidently does not*): the
+last-moment release alone left `crossing_stand_on_x045_k15_t20` with a random ship on a collision
+course for 13 minutes, 0.406 nm passed. It is also released shortly before the last moment at
+which its own action alone can still keep ``D_s``: when, after holding its order for ``release_lookahead``
 more (120 s, two decision periods), no own strategy would keep ``D_s`` from the target keeping
 course; or, as a backstop, inside ``stand_on_release_range`` once the give-way vessel can no
 longer keep ``D_s`` by her own action alone (Rule 17(b), :func:`avoidable_by_give_way`; the range
@@ -122,6 +129,8 @@ class RuleParameters:
     closing_hysteresis: float = nm_to_m(0.1)
     departure_gain: float = nm_to_m(0.1)
     plan_hysteresis: float = nm_to_m(0.01)
+    stand_on_action_time: float = 600.0
+    stand_on_wait: float = 180.0
 
     def __post_init__(self):
         for name in ("head_on_sector", "overtaking_sector"):
@@ -144,6 +153,10 @@ class RuleParameters:
             raise ValueError(f"departure_gain = {self.departure_gain!r} m must be finite and >= 0")
         if not (math.isfinite(self.plan_hysteresis) and self.plan_hysteresis >= 0.0):
             raise ValueError(f"plan_hysteresis = {self.plan_hysteresis!r} m must be finite and >= 0")
+        for name in ("stand_on_action_time", "stand_on_wait"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and 0.0 <= value <= 7200.0):
+                raise ValueError(f"{name} = {value!r} s must be in [0, 7200]")
         if not (math.isfinite(self.closing_alteration) and 0.0 <= self.closing_alteration <= math.pi):
             raise ValueError(f"closing_alteration = {self.closing_alteration!r} rad must be in [0, pi]"
                              " (0: off)")

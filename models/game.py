@@ -739,7 +739,8 @@ class ControllerParameters:
                                    real["stand_on_release_range"], real["hold_cost"],
                                    real["release_lookahead"], real["closing_alteration"],
                                    real["closing_hysteresis"], real["departure_gain"],
-                                   real["plan_hysteresis"]),
+                                   real["plan_hysteresis"], real["stand_on_action_time"],
+                                   real["stand_on_wait"]),
             safe_distance=real["safe_distance"], safe_distance_margin=real["safe_distance_margin"],
             safe_time=real["safe_time"],
             weights=RiskWeights(real["weight_distance"], real["weight_time"], real["weight_range"]),
@@ -764,7 +765,7 @@ FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max
                         "overtaking_sector", "apparent_alteration", "apparent_speed_reduction",
                         "stand_on_release_range", "hold_cost", "release_lookahead",
                         "closing_alteration", "closing_hysteresis", "departure_gain",
-                        "plan_hysteresis", "robust_margin")
+                        "plan_hysteresis", "robust_margin", "stand_on_action_time", "stand_on_wait")
 
 
 #: The default ``hysteresis`` (m) of the article's reading (:func:`default_hysteresis`).
@@ -1206,7 +1207,8 @@ def _own_strategy_motion(situation: TrackedSituation, params: ControllerParamete
 def colregs_constraints(situation: TrackedSituation, params: ControllerParameters,
                         matrix: RiskMatrix, held_row: int,
                         closing: np.ndarray | None = None,
-                        previous_encounters: np.ndarray | None = None) -> RuleConstraints:
+                        previous_encounters: np.ndarray | None = None,
+                        stood_on_for: np.ndarray | None = None) -> RuleConstraints:
     """What the Rules allow at this decision (:mod:`navgame.models.colregs_rules`).
 
     Risk of collision with target k (Rule 7): DCPA < D_s (+ margin) and 0 < TCPA <= horizon with
@@ -1216,7 +1218,10 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
     inside ``stand_on_release_range``, when it has seen k alter towards it (``closing``, (K,):
     the give-way vessel is evidently not taking appropriate action), or when, after holding its
     order for ``release_lookahead`` more, no own strategy would keep D_s from k keeping course
-    (Rule 17(a)(ii), (b)).
+    (Rule 17(a)(ii), (b)), or when k is still on a collision course on the order in force with
+    its CPA at most ``stand_on_action_time`` ahead after the own ship stood on for it
+    ``stand_on_wait`` or more (``stood_on_for`` (K,), s: how long it has; None: the test is off;
+    Rule 17(a)(ii)).
 
     ``previous_encounters`` (K,): each target's encounter at the previous decision. An
     overtaking encounter (either way) is kept until the target is finally past and clear, Rule
@@ -1264,6 +1269,11 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
             matrix.target_speed_factors, required, rules.release_lookahead, rules)
     if closing is not None:
         released |= stand_on & closing
+    if rules.stand_on_action_time > 0.0 and stood_on_for is not None:
+        # Rule 17(a)(ii): still on a collision course this near the CPA after the own ship stood
+        # on for her a while, the give-way vessel is evidently not taking appropriate action
+        released |= (stand_on & risky[held_row] & (tcpa[held_row] <= rules.stand_on_action_time)
+                     & (np.asarray(stood_on_for, dtype=float) >= rules.stand_on_wait))
     waiting = np.flatnonzero(stand_on & ~released)
     if waiting.size:
         later = _risk_matrix(_subset(situation, waiting), params, rules.release_lookahead)
@@ -1395,7 +1405,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
            previous: int | None = None, held_row: int | None = None,
            closing: np.ndarray | None = None, route_courses: np.ndarray | None = None,
            previous_encounters: np.ndarray | None = None,
-           confirmed: np.ndarray | None = None) -> Decision:
+           confirmed: np.ndarray | None = None, stood_on_for: np.ndarray | None = None) -> Decision:
     """One decision of game (G) or non-game (NG) control from the tracked situation.
 
     Builds the risk matrix (eq. 6), the acceptable set, solves the game (eq. 7; eq. 8 for NG)
@@ -1410,7 +1420,9 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
     decision (an overtaking one is kept until past and clear, :func:`colregs_constraints`);
     ``confirmed`` (K,) the closing targets seen to close ``closing_confirmations`` times (None:
     none), against which G's fallback level 2 is max-dcpa over every target; against the others
-    it first keeps ``D_s`` from every target on its present course (:func:`_safe_from_the_others`).
+    it first keeps ``D_s`` from every target on its present course (:func:`_safe_from_the_others`);
+    ``stood_on_for`` (K,) how long (s) the own ship has stood on for each target (None: not
+    known), for the release of Rule 17(a)(ii) (:func:`colregs_constraints`).
     """
     if situation.target_count == 0:
         return _no_threat_decision(params)
@@ -1448,7 +1460,8 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
                              fallback="max-dcpa" if params.fallback == "time-ordered" else params.fallback,
                              colregs=replace(params.colregs, departure_gain=0.0))
         decision = choose(matrix, params, previous,
-                          colregs_constraints(situation, params, matrix, held, closing, previous_encounters),
+                          colregs_constraints(situation, params, matrix, held, closing, previous_encounters,
+                                              stood_on_for),
                           keeping, None if keeping is None else unconfirmed)
         decision = replace(decision, closing=closing.copy())
     if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
@@ -1474,6 +1487,8 @@ class TargetMemory:
     encounter: int = 0
     #: how many closing manoeuvres it was seen to make
     closings: int = 0
+    #: for how many decisions in a row the own ship stood on for it (stand-on role, at risk)
+    stood_on: int = 0
 
     @property
     def route_course(self) -> float:
@@ -1535,11 +1550,15 @@ class GameController:
         previous = self.last_decision.strategy_index if held else None
         in_force = 0 if self.last_decision is None else self.last_decision.strategy_index
         closing, routes, encounters, confirmed = self._remembered(situation)
+        stood_on_for = None if encounters is None else np.array(
+            [self.targets[int(i)].stood_on for i in situation.target_ids], dtype=float) * self.params.decision_period
         self.last_decision = decide(situation, self.params, previous, in_force, closing, routes, encounters,
-                                    confirmed)
+                                    confirmed, stood_on_for)
         if encounters is not None:
             for i, code in zip(situation.target_ids, self.last_decision.encounters):
-                self.targets[int(i)].encounter = int(code)
+                memory = self.targets[int(i)]
+                memory.encounter = int(code)
+                memory.stood_on = memory.stood_on + 1 if int(code) in STAND_ON_CODES else 0
         self.decision_count += 1
         period = self.params.decision_period
         periods_done = math.floor((time - self.anchor_time) / period + GRID_TOLERANCE)
@@ -1577,7 +1596,8 @@ class GameController:
             if m is not None:
                 north, east = north + m.course_north, east + m.course_east
             memory[i] = TargetMemory(north, east, float(c), (m.observed + 1) if m else 1, bool(f),
-                                     m.encounter if m else int(Encounter.NONE), int(n))
+                                     m.encounter if m else int(Encounter.NONE), int(n),
+                                     m.stood_on if m else 0)
         self.targets = memory
         routes = np.array([memory[i].route_course for i in ids], dtype=float)
         encounters = np.array([memory[i].encounter for i in ids], dtype=int) if colregs else None

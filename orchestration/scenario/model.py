@@ -196,6 +196,11 @@ class Control(_Strict):
     hold_cost_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
     #: a stand-on own ship is released when, holding this much longer, nothing would keep D_s
     release_lookahead_s: Annotated[float, Field(gt=0.0, le=3600.0)] = 120.0
+    #: a stand-on own ship is released from a give-way vessel still on a collision course with
+    #: its CPA at most this far ahead (Rule 17(a)(ii)); 0 turns the test off
+    stand_on_action_time_s: Annotated[float, Field(ge=0.0, le=7200.0)] = 600.0
+    #: ... once the own ship has stood on for her at least this long
+    stand_on_wait_s: Annotated[float, Field(ge=0.0, le=7200.0)] = 180.0
     #: a target whose course changes this much between decisions towards the own ship makes a
     #: closing manoeuvre (Rule 17(a)(ii)); 0 turns the test off
     closing_alteration_deg: Annotated[float, Field(ge=0.0, le=180.0)] = 10.0

@@ -167,6 +167,8 @@ def controller_parameters_of(c, own_speed_kn: float, own_course_deg: float) -> d
         "stand_on_release_range": nm_to_m(c.stand_on_release_range_nm),
         "hold_cost": deg_to_rad(c.hold_cost_deg),
         "release_lookahead": c.release_lookahead_s,
+        "stand_on_action_time": c.stand_on_action_time_s,
+        "stand_on_wait": c.stand_on_wait_s,
         "closing_alteration": deg_to_rad(c.closing_alteration_deg),
         "closing_hysteresis": nm_to_m(c.closing_hysteresis_nm),
         "departure_gain": nm_to_m(c.departure_gain_nm),

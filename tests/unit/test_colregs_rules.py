@@ -83,6 +83,31 @@ def test_the_release_comes_from_the_own_ships_last_chance_not_only_from_the_rang
     assert not bool(calm.released[0])
 
 
+def test_a_give_way_vessel_still_on_a_collision_course_near_the_cpa_releases_the_stand_on_ship():
+    """Rule 17(a)(ii): a give-way vessel on the port bow on a collision course 9.5 min from the
+    CPA (2.7 nm), outside the backstop range and before the own ship's last chance. Released once
+    the own ship has stood on for her ``stand_on_wait`` (3 min), not before; not at 12.4 min from
+    the CPA however long; not with the test off. The controller counts the decisions it stood on."""
+    params = ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs",
+                                  reference_speed=OWN_SPEED)
+    near, far = _situation([(12, 90, 2.7, -45)]), _situation([(12, 90, 3.5, -45)])
+
+    def released(situation, waited, **rules):
+        colregs = replace(params, colregs=RuleParameters(**rules)) if rules else params
+        decision = decide(situation, colregs, stood_on_for=np.array([waited]))
+        assert decision.encounters.tolist() == [Encounter.CROSSING_STAND_ON]
+        return bool(decision.released[0]), _deg(decision)
+    assert released(near, 0.0) == (False, 0.0)              # no time to act yet: stand on
+    assert released(near, 120.0) == (False, 0.0)
+    free, alteration = released(near, 180.0)
+    assert free and alteration >= 0.0                       # Rule 17(c): not to port for her
+    assert released(far, 3600.0)[0] is False                # 12.4 min from the CPA: she may still act
+    assert released(near, 3600.0, stand_on_action_time=0.0)[0] is False   # the test off
+    controller = GameController(params)
+    flags = [bool(controller.update(t, near).released[0]) for t in (0.0, 60.0, 120.0, 180.0)]
+    assert flags == [False, False, False, True]
+
+
 def test_when_no_complying_strategy_keeps_ds_safety_wins_and_the_log_says_whose_rule():
     # Give way to a crossing target on the starboard bow, but a stationary ship close on the
     # starboard side blocks every starboard alteration; no speed levels: only a port turn is safe.
