@@ -136,6 +136,18 @@ def risk_maximising_alteration(this: ShipKinematics, own: ShipKinematics,
     return float(alterations[best])
 
 
+def _later(time: float, interval: float) -> float:
+    """``time + interval``, and strictly later than ``time`` even where the interval is below
+    the float resolution there (at 1e20 s a 600-s interval vanishes and the change loop hung)."""
+    later = time + interval
+    return later if later > time else math.nextafter(time, math.inf)
+
+
+#: A ``random`` target skips a gap of more than this many mean intervals in one draw
+#: (:meth:`TargetBehaviour.update`).
+MAX_RANDOM_GAP = 10 ** 5
+
+
 class TargetBehaviour:
     """The course orders of one target ship (see the module docstring)."""
 
@@ -173,12 +185,22 @@ class TargetBehaviour:
         if self._next_random_change is None:
             self._next_random_change = time + float(self._rng.exponential(p.random_mean_interval))
         alterations = p.alterations
+        if time - self._next_random_change > MAX_RANDOM_GAP * p.random_mean_interval:
+            # a gap of more than MAX_RANDOM_GAP mean intervals (a 1e300-s step hung the FMU,
+            # fuzzing): the changes are a Poisson process and each draws its alteration afresh,
+            # so the one in force at `time` is a fresh draw and, memoryless, the next change comes
+            # Exp(mean) after `time`. The same law as change by change; the gap counts as one
+            # change in decision_count
+            self.alteration = float(alterations[self._rng.integers(len(alterations))])
+            self.decision_count += 1
+            self._next_random_change = _later(time, float(self._rng.exponential(p.random_mean_interval)))
         while time >= self._next_random_change - 1e-9:
             # the draws of Generator.choice(alterations), 5x faster: a step of 10^9 s takes
             # 1.7 million changes (fuzzing found it over the 60-s case limit)
             self.alteration = float(alterations[self._rng.integers(len(alterations))])
             self.decision_count += 1
-            self._next_random_change += float(self._rng.exponential(p.random_mean_interval))
+            self._next_random_change = _later(self._next_random_change,
+                                              float(self._rng.exponential(p.random_mean_interval)))
 
     # -- COLREGs ---------------------------------------------------------------------------
     def _risk_of_collision(self, this: ShipKinematics, own: ShipKinematics, course: float) -> bool:

@@ -195,6 +195,13 @@ BAD_REFERENCES = st.tuples(st.sampled_from(("getReal", "setReal", "getInteger", 
 
 @st.composite
 def cases(draw, model, name):
+    # the FMU-state and bad-reference operations first: drawn after the parameters and the
+    # scene, their mix followed the FMU's variable list (two more GameController parameters left
+    # one damaged state in 400 cases)
+    state = draw(st.sampled_from(STATE_OPERATIONS))
+    damage = draw(st.one_of(st.binary(max_size=64), st.tuples(st.integers(0, 10 ** 6),
+                                                              st.integers(0, 255))))
+    bad_reference = draw(BAD_REFERENCES)
     params = draw(weighted(
         (2, st.just({})),
         (2, assignments(model, model.parameters, 3, wild=False)),
@@ -210,10 +217,6 @@ def cases(draw, model, name):
     instance_name = draw(weighted((3, st.just("fuzz")),
                                   (1, st.text(st.sampled_from("%sdnpx*.-_ 0é"), max_size=12)),
                                   (1, st.text(max_size=12))))
-    state = draw(st.sampled_from(STATE_OPERATIONS))
-    damage = draw(st.one_of(st.binary(max_size=64), st.tuples(st.integers(0, 10 ** 6),
-                                                              st.integers(0, 255))))
-    bad_reference = draw(BAD_REFERENCES)
     return {"instance_name": instance_name, "parameters": params, "start_time": start_time,
             "scene": scene, "steps": steps, "state": state, "damage": damage,
             "bad_reference": bad_reference}

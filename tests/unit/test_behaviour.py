@@ -94,6 +94,27 @@ def test_random_alterations_are_seeded_from_the_set_at_exponential_times():
     assert abs(b1.decision_count - 200000 / 300) < 5 * math.sqrt(200000 / 300)
 
 
+def test_a_random_target_survives_any_step_and_keeps_its_law_over_a_long_gap():
+    """A doStep of 1e300 s hung the TargetBehaviour FMU (fuzzing): at 1e20 s a 600-s interval is
+    below the float resolution, and 1e300 s is 1e297 changes. Over more than MAX_RANDOM_GAP mean
+    intervals one fresh draw replaces them (the same law: each change draws afresh, and the
+    next comes Exp(mean) later); the change after a long gap still falls after it, and ordinary
+    steps are the change-by-change sequence (the test above)."""
+    from navgame.models.behaviour import MAX_RANDOM_GAP
+    target = ShipKinematics(nm_to_m(5.0), 0.0, 0.0, V)
+    for big in (1e9, 1e20, 1e300):
+        b = _behaviour("random", 0.0, seed=3, random_mean_interval=600.0)
+        b.update(1.9, target, OWN_NORTHBOUND)
+        b.update(big, target, OWN_NORTHBOUND)
+        assert b.decision_count == 1 and b._next_random_change > big
+        assert round(b.alteration, 12) in set(np.round(b.params.alterations, 12))
+    # just below the gap, change by change: about gap/mean changes
+    b = _behaviour("random", 0.0, seed=3, random_mean_interval=1.0)
+    b.update(0.0, target, OWN_NORTHBOUND)
+    b.update(float(MAX_RANDOM_GAP) / 2, target, OWN_NORTHBOUND)
+    assert abs(b.decision_count - MAX_RANDOM_GAP / 2) < 5 * math.sqrt(MAX_RANDOM_GAP / 2)
+
+
 def test_colregs_give_way_crossing_alters_to_starboard_and_clears_by_ds():
     # target heading west, own ship on its port side?  No: target sails south-west with the own
     # ship on its starboard side -> the target gives way (Rule 15).
