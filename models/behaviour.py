@@ -190,10 +190,8 @@ class TargetBehaviour:
             # fuzzing): the changes are a Poisson process and each draws its alteration afresh,
             # so the one in force at `time` is a fresh draw and, memoryless, the next change comes
             # Exp(mean) after `time`. The same law as change by change; the gap counts as one
-            # change in decision_count
-            self.alteration = float(alterations[self._rng.integers(len(alterations))])
-            self.decision_count += 1
-            self._next_random_change = _later(time, float(self._rng.exponential(p.random_mean_interval)))
+            # change in decision_count (the loop below takes it)
+            self._next_random_change = time
         while time >= self._next_random_change - 1e-9:
             # the draws of Generator.choice(alterations), 5x faster: a step of 10^9 s takes
             # 1.7 million changes (fuzzing found it over the 60-s case limit)

@@ -950,6 +950,9 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     """
     if constraints is None:
         return _choose(matrix, params, previous, matrix, None, keeping=keeping)
+    # in a duty conflict the stand-on targets' rule gives way to the give-way duty (logged in
+    # set_aside only), not to Rule 2(b)
+    in_force = constraints.duty_conflict if constraints.duty_conflict is not None else constraints
     decision, set_aside = _complying_decision(matrix, params, previous, constraints, keeping)
     if set_aside and constraints.duty_conflict is not None:
         decision, set_aside = _complying_decision(matrix, params, previous, constraints.duty_conflict,
@@ -957,15 +960,11 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     if set_aside:
         departed = _choose(matrix, params, previous, matrix, None, constraints.broken_rules(),
                            keeping)
-        in_force = constraints.duty_conflict if constraints.duty_conflict is not None else constraints
         kept = _kept_within_rules(matrix, params, previous, in_force, departed)
         decision, set_aside = (departed, True) if kept is None else (kept, False)
     safe = _safe_from_the_others(decision, matrix, keeping, params, pursuers, constraints)
     if safe is not None:
         decision = safe
-        # as for the other orders: in a duty conflict the stand-on targets' rule gives way to
-        # the give-way duty (logged in set_aside only), not to Rule 2(b)
-        in_force = constraints.duty_conflict if constraints.duty_conflict is not None else constraints
         set_aside = bool((~in_force.row_complies[decision.strategy_index]).any())
     return replace(decision, encounters=_readonly_codes(constraints.encounters),
                    released=constraints.released.copy(),
