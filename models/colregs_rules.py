@@ -25,6 +25,8 @@ crossing, stand on      before the release: keep course and    give way as in th
                         order in force (Rule 17(c))
 overtaken (Rule 17)     before the release: keep course and    keep clear either side, or "does
                         speed; after: anything                 not act"
+stand on (crossing),    not to port of the route (Rule 17(c)   keeps course and speed
+risk gone, CPA ahead    until she is past: ``Δψ >= 0``)
 no risk of collision    anything                               keeps course and speed (no rule
                                                                asks it to act)
 =====================  =====================================  ==================================
@@ -60,6 +62,17 @@ docs/colregs_control.md): the prediction turns the own ship at once, the ship do
 the release a stand-on target does not constrain the acceptability of own strategies (the
 give-way vessel is expected to act); after it, it constrains like any target, and G hedges
 against its not acting.
+
+*Rule 17(c) until she is past*: once the own ship has stood on for a give-way vessel on its port
+side (the crossing stand-on row at some decision), it does not turn to port of its route for her
+while her CPA is still ahead, even after the risk of collision has gone (she gave way, or the own
+ship's action for another ship opened her CPA): she has acted on the stand-on ship's course and
+expects it kept; a turn towards her is the one that meets her alteration (the memory is
+:attr:`navgame.models.game.TargetMemory.port_side_give_way`; a ship seen to close has given up her
+role and is kept at ``D_s`` alone). Rule 2(b) can still set it aside, and the decision log then
+names her. Measured (docs/colregs_control.md, *Rule 17(c) until the port-side ship is past*): the
+benchmark's Rule 17(c) failures were port turns made for other ships (a COLREG overtaker's return
+to its route read as closing) with no rule of hers in the log.
 
 A target seen to *close* (:func:`closing_manoeuvres`: a course change of ``closing_alteration``
 or more between decisions that raises eq. (6)'s risk against the own ship) releases a stand-on
@@ -229,14 +242,18 @@ def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.n
                      own_alterations: np.ndarray, own_speeds: np.ndarray, held_row: int,
                      target_alterations: np.ndarray, target_speeds: np.ndarray,
                      course_keeping_index: int, rules: RuleParameters,
-                     closing: np.ndarray | None = None) -> RuleConstraints:
+                     closing: np.ndarray | None = None,
+                     port_side_watch: np.ndarray | None = None) -> RuleConstraints:
     """The table of the module docstring for one decision.
 
     ``encounters`` (K,) from the own ship's view, ``at_risk`` (K,) risk of collision on the
     order in force, ``released`` (K,) the release of a stand-on own ship; own strategies
     (I,) and target strategies (J,) as alterations and speed fractions; ``held_row`` the own
     strategy in force ("keep course and speed"); ``closing`` (K,) the targets seen to close,
-    for which every target strategy is assumed (whatever their role: they do not follow it).
+    for which every target strategy is assumed (whatever their role: they do not follow it);
+    ``port_side_watch`` (K,) the give-way vessels on the own port side whose risk of collision
+    has gone but whose CPA is still ahead: no own strategy to port of the route for them (Rule
+    17(c) until she is past, the table's last-but-one row).
     """
     k_count, i_count, j_count = encounters.size, own_alterations.size, target_alterations.size
     roles = np.where(at_risk, encounters, int(Encounter.NONE))
@@ -268,6 +285,9 @@ def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.n
             rows[:, k] = True if released[k] else hold
             columns[k] = target_either | keep
             constrains[k] = bool(released[k])
+    if port_side_watch is not None:
+        watched = np.asarray(port_side_watch, dtype=bool) & (roles == int(Encounter.NONE))
+        rows[:, watched] = (own_alterations >= -1e-9)[:, None]
     if closing is not None:
         columns[np.asarray(closing, dtype=bool)] = True
     return RuleConstraints(encounters=roles.astype(np.int8), released=np.asarray(released, bool),

@@ -1207,7 +1207,8 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
                         matrix: RiskMatrix, held_row: int,
                         closing: np.ndarray | None = None,
                         previous_encounters: np.ndarray | None = None,
-                        stood_on_for: np.ndarray | None = None) -> RuleConstraints:
+                        stood_on_for: np.ndarray | None = None,
+                        port_side_give_way: np.ndarray | None = None) -> RuleConstraints:
     """What the Rules allow at this decision (:mod:`navgame.models.colregs_rules`).
 
     Risk of collision with target k (Rule 7): DCPA < D_s (+ margin) and 0 < TCPA <= horizon with
@@ -1221,6 +1222,12 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
     its CPA at most ``stand_on_action_time`` ahead after the own ship stood on for it
     ``stand_on_wait`` or more (``stood_on_for`` (K,), s: how long it has; None: the test is off;
     Rule 17(a)(ii)).
+
+    ``port_side_give_way`` (K,): the targets the own ship stood on for in a crossing (the
+    give-way vessel on its port side) since their CPA was last behind. While that CPA is still
+    ahead (on the order in force or on the route) and there is no risk of collision with her
+    any more, no own strategy to port of the route complies with her rule (Rule 17(c) until she
+    is past: she expects the stand-on ship not to turn towards her; None: no such target).
 
     ``previous_encounters`` (K,): each target's encounter at the previous decision. An
     overtaking encounter (either way) is kept until the target is finally past and clear, Rule
@@ -1246,9 +1253,9 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
     # a vessel not making way has no stand-on or give-way role (Rules 13-15 are between vessels
     # under way): it only constrains the own ship's safety
     encounters = np.where(situation.target_speed < NOT_UNDER_WAY, int(Encounter.NONE), encounters)
+    cpa_ahead = (tcpa[held_row] > 0.0) | (tcpa[0] > 0.0)
     if previous_encounters is not None:
         overtaking = np.isin(previous_encounters, (int(Encounter.OVERTAKING), int(Encounter.OVERTAKEN)))
-        cpa_ahead = (tcpa[held_row] > 0.0) | (tcpa[0] > 0.0)
         kept = overtaking & (at_risk | cpa_ahead) & (situation.target_speed >= NOT_UNDER_WAY)
         encounters = np.where(kept, np.asarray(previous_encounters), encounters)
     stand_on = at_risk & np.isin(encounters, STAND_ON_CODES)
@@ -1282,10 +1289,18 @@ def colregs_constraints(situation: TrackedSituation, params: ControllerParameter
         crossing = encounters[waiting] == int(Encounter.CROSSING_STAND_ON)
         allowed = np.where(crossing[None, :], not_to_port[:, None], True)
         released[waiting] = ~acceptable_per_target(later, params, allowed)
+    watch = None
+    if port_side_give_way is not None:
+        # a ship seen to close has given up her role: she constrains by D_s alone
+        watch = (np.asarray(port_side_give_way, dtype=bool) & cpa_ahead
+                 & (situation.target_speed >= NOT_UNDER_WAY))
+        if closing is not None:
+            watch &= ~np.asarray(closing, dtype=bool)
+
     def constraints_with(release: np.ndarray) -> RuleConstraints:
         return rule_constraints(encounters, at_risk, release, matrix.own_alterations,
                                 matrix.own_speed_factors, held_row, matrix.target_alterations,
-                                matrix.target_speed_factors, j0, rules, closing)
+                                matrix.target_speed_factors, j0, rules, closing, watch)
 
     constraints = constraints_with(released)
     holding = stand_on & ~released
@@ -1404,7 +1419,8 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
            previous: int | None = None, held_row: int | None = None,
            closing: np.ndarray | None = None, route_courses: np.ndarray | None = None,
            previous_encounters: np.ndarray | None = None,
-           confirmed: np.ndarray | None = None, stood_on_for: np.ndarray | None = None) -> Decision:
+           confirmed: np.ndarray | None = None, stood_on_for: np.ndarray | None = None,
+           port_side_give_way: np.ndarray | None = None) -> Decision:
     """One decision of game (G) or non-game (NG) control from the tracked situation.
 
     Builds the risk matrix (eq. 6), the acceptable set, solves the game (eq. 7; eq. 8 for NG)
@@ -1421,7 +1437,9 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
     none), against which G's fallback level 2 is max-dcpa over every target; against the others
     it first keeps ``D_s`` from every target on its present course (:func:`_safe_from_the_others`);
     ``stood_on_for`` (K,) how long (s) the own ship has stood on for each target (None: not
-    known), for the release of Rule 17(a)(ii) (:func:`colregs_constraints`).
+    known), for the release of Rule 17(a)(ii) (:func:`colregs_constraints`);
+    ``port_side_give_way`` (K,) the give-way vessels on the own port side the own ship stood on
+    for, until past their CPA (Rule 17(c), :func:`colregs_constraints`; None: none).
     """
     if situation.target_count == 0:
         return _no_threat_decision(params)
@@ -1460,7 +1478,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
                              colregs=replace(params.colregs, departure_gain=0.0))
         decision = choose(matrix, params, previous,
                           colregs_constraints(situation, params, matrix, held, closing, previous_encounters,
-                                              stood_on_for),
+                                              stood_on_for, port_side_give_way),
                           keeping, None if keeping is None else unconfirmed)
         decision = replace(decision, closing=closing.copy())
     if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
@@ -1488,6 +1506,9 @@ class TargetMemory:
     closings: int = 0
     #: for how many decisions in a row the own ship stood on for it (stand-on role, at risk)
     stood_on: int = 0
+    #: the own ship stood on for it in a crossing (it gives way from the own port side), and its
+    #: CPA has not been behind since (Rule 17(c) holds until it is past)
+    port_side_give_way: bool = False
 
     @property
     def route_course(self) -> float:
@@ -1551,13 +1572,20 @@ class GameController:
         closing, routes, encounters, confirmed = self._remembered(situation)
         stood_on_for = None if encounters is None else np.array(
             [self.targets[int(i)].stood_on for i in situation.target_ids], dtype=float) * self.params.decision_period
+        port_side = None if encounters is None else np.array(
+            [self.targets[int(i)].port_side_give_way for i in situation.target_ids], dtype=bool)
         self.last_decision = decide(situation, self.params, previous, in_force, closing, routes, encounters,
-                                    confirmed, stood_on_for)
+                                    confirmed, stood_on_for, port_side)
         if encounters is not None:
-            for i, code in zip(situation.target_ids, self.last_decision.encounters):
+            decision = self.last_decision
+            for k, (i, code) in enumerate(zip(situation.target_ids, decision.encounters)):
                 memory = self.targets[int(i)]
                 memory.encounter = int(code)
                 memory.stood_on = memory.stood_on + 1 if int(code) in STAND_ON_CODES else 0
+                # kept while her CPA on the new order is still ahead
+                memory.port_side_give_way = int(code) == int(Encounter.CROSSING_STAND_ON) or (
+                    memory.port_side_give_way and k < decision.predicted_tcpa.size
+                    and bool(decision.predicted_tcpa[k] > 0.0))
         self.decision_count += 1
         period = self.params.decision_period
         periods_done = math.floor((time - self.anchor_time) / period + GRID_TOLERANCE)
@@ -1596,7 +1624,7 @@ class GameController:
                 north, east = north + m.course_north, east + m.course_east
             memory[i] = TargetMemory(north, east, float(c), (m.observed + 1) if m else 1, bool(f),
                                      m.encounter if m else int(Encounter.NONE), int(n),
-                                     m.stood_on if m else 0)
+                                     m.stood_on if m else 0, bool(m and m.port_side_give_way))
         self.targets = memory
         routes = np.array([memory[i].route_course for i in ids], dtype=float)
         encounters = np.array([memory[i].encounter for i in ids], dtype=int) if colregs else None

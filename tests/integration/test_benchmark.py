@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import shutil
 import subprocess
 import sys
 
@@ -95,6 +96,19 @@ def test_run_records_hold_the_metrics_and_the_behaviours_acted(benchmark_dir):
                 if r["behaviour"] == behaviour]
     assert mins("adversarial") != mins("keep-course")
     assert sum(mins("adversarial")) < sum(mins("keep-course"))
+
+
+def test_a_report_of_one_controller_says_there_is_no_pair_to_compare(benchmark_dir, tmp_path):
+    # its runs are complete: "(no complete runs)" was wrong for a G-only benchmark
+    out, _ = benchmark_dir
+    only_g = tmp_path / "only_g"
+    shutil.copytree(out, only_g)
+    result = _navgame("benchmark", "--set", "reduced", "--algorithms", "G", "--out", str(only_g),
+                      "--report-only", "--no-progress")
+    assert result.returncode == 0, result.stderr[-3000:]
+    text = (only_g / "BENCHMARK.md").read_text()
+    assert "no G-NG pair to compare" in text and "(no complete runs)" not in text
+    assert "no G-NG pair to compare" not in (out / "BENCHMARK.md").read_text()
 
 
 def test_the_report_has_the_table_findings_and_figures(benchmark_dir):

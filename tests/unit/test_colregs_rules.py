@@ -9,7 +9,7 @@ import pytest
 
 from navgame.models.colregs import Encounter
 from navgame.models.colregs_rules import RuleParameters, rule_constraints
-from navgame.models.game import ControllerParameters, GameController, decide
+from navgame.models.game import ControllerParameters, GameController, _risk_matrix, colregs_constraints, decide
 from navgame.models.risk import TrackedSituation
 from navgame.models.strategies import StrategySet, strategy_set
 from navgame.models.units import knots_to_mps, nm_to_m
@@ -189,6 +189,39 @@ def test_the_order_in_force_stays_acceptable_within_the_plan_hysteresis(algorith
     assert again(None, 10.0) != row             # a strategy not in force needs the whole margin
 
 
+def test_rule_17c_holds_until_the_port_side_give_way_vessel_is_past():
+    """Rule 17(c) after the risk: a give-way vessel from the port side has turned away and passes
+    clear (2.7 nm at best) with her CPA 4-7 min ahead; a slow ship 1.5 nm ahead is to be
+    overtaken (Rule 13: either side). The cheapest overtaking turn is to port, towards her: not
+    while the own ship stood on for her and she is not past; to port again once she is past, or
+    without the memory. The controller keeps that memory from the decision she was a stand-on
+    target on."""
+    params = ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs", reference_speed=OWN_SPEED)
+    gave_way = _situation([(4, 0, 1.5, 3), (12, 150, 3.0, -60)])
+    watched = np.array([False, True])
+    free = decide(gave_way, params)
+    assert free.encounters.tolist() == [Encounter.OVERTAKING, Encounter.NONE] and _deg(free) < 0.0
+    kept = decide(gave_way, params, port_side_give_way=watched)
+    assert _deg(kept) >= 0.0 and not kept.rules_set_aside
+    assert kept.predicted_dcpa.min() >= nm_to_m(1.0)
+    past = _situation([(4, 0, 1.5, 3), (12, 200, 2.0, -100)])        # her CPA is behind
+    assert _deg(decide(past, params, port_side_give_way=watched)) < 0.0
+    matrix = _risk_matrix(gave_way, params)
+    port = matrix.own_alterations < 0.0
+    rows = colregs_constraints(gave_way, params, matrix, 0, port_side_give_way=watched).row_complies
+    assert not rows[port, 1].any() and rows[~port, 1].all()
+    closing = colregs_constraints(gave_way, params, matrix, 0, closing=np.array([False, True]),
+                                  port_side_give_way=watched)
+    assert closing.row_complies[:, 1].all()                         # seen to close: D_s alone
+    controller = GameController(params)
+    ids = np.array([1, 2])
+    stand_on = controller.update(0.0, replace(_situation([(4, 0, 4.0, 3), (12, 90, 4.0, -45)]),
+                                              target_ids=ids))
+    assert stand_on.encounters[1] == Encounter.CROSSING_STAND_ON and controller.targets[2].port_side_give_way
+    assert _deg(controller.update(60.0, replace(gave_way, target_ids=ids))) >= 0.0
+    assert controller.targets[2].port_side_give_way                  # her CPA still ahead
+
+
 def test_an_overtaking_encounter_stays_overtaking_until_past_and_clear():
     """Rule 13(d): drawing abeam, an overtaken ship on the port side is no crossing ship. Without
     the encounter of the previous decision the geometry alone says crossing (stand-on); with it,
@@ -286,7 +319,6 @@ def test_in_a_duty_conflict_the_action_does_not_worsen_an_approach_the_give_way_
     ship 1.6 nm astern can open some of the give-way turns and not others. Both kinds lower her
     DCPA below standing on; the credit is infinite (she is left to keep out of the way) exactly
     for the first, and finite for the second."""
-    from navgame.models.game import _risk_matrix, colregs_constraints
     targets = [(12, 270, 5.0, 45), (20, 0, 1.6, 170)]     # give way ahead, a fast ship astern
     left, astern = _left_and_astern(targets, [Encounter.CROSSING_GIVE_WAY, Encounter.OVERTAKEN])
     give_way = COLREGS.own_alterations >= math.radians(30.0) - 1e-9
