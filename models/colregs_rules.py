@@ -211,6 +211,10 @@ class RuleConstraints:
     #: as far as standing on would keep it, and not at all (inf) after an own strategy that
     #: leaves her able to keep D_s alone
     distance_credit: np.ndarray | None = None
+    #: (K,) every target's encounter as classified (an overtaking one kept, Rule 13(d)), with
+    #: or without risk of collision: what the next decision remembers (``encounters`` is the
+    #: role, ``NONE`` without risk); None: ``encounters``
+    classified: np.ndarray | None = None
 
     @property
     def complying_rows(self) -> np.ndarray:
@@ -292,7 +296,7 @@ def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.n
         columns[np.asarray(closing, dtype=bool)] = True
     return RuleConstraints(encounters=roles.astype(np.int8), released=np.asarray(released, bool),
                            row_complies=rows, column_assumed=columns, constrains=constrains,
-                           held_row=int(held_row))
+                           held_row=int(held_row), classified=np.asarray(encounters).astype(np.int8))
 
 
 def avoidable_by_give_way(rel_north: np.ndarray, rel_east: np.ndarray, own_velocity: tuple[float, float],

@@ -836,6 +836,10 @@ class Decision:
         is risk of collision (:class:`navgame.models.colregs.Encounter` codes, 0 elsewhere),
         whether a stand-on own ship is released from it, and whether the chosen strategy
         breaks the rule towards it (Rule 2(b)); empty with ``rules = "article"``.
+    classified
+        With ``rules = "colregs"``, per target (K,): its encounter as classified, with or without
+        risk of collision (an overtaking one kept until past and clear, Rule 13(d)): what the
+        controller remembers for the next decision; empty with ``rules = "article"``.
     rules_set_aside
         Whether no strategy complying with every rule kept D_s, so that the chosen one breaks
         some (the ``set_aside`` targets').
@@ -869,6 +873,7 @@ class Decision:
     set_aside: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
     rules_set_aside: bool = False
     closing: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    classified: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int8))
 
 
 # -- one decision ------------------------------------------------------------------------------
@@ -966,8 +971,9 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     if safe is not None:
         decision = safe
         set_aside = bool((~in_force.row_complies[decision.strategy_index]).any())
+    classified = constraints.encounters if constraints.classified is None else constraints.classified
     return replace(decision, encounters=_readonly_codes(constraints.encounters),
-                   released=constraints.released.copy(),
+                   classified=_readonly_codes(classified), released=constraints.released.copy(),
                    set_aside=~constraints.row_complies[decision.strategy_index],
                    rules_set_aside=bool(set_aside))
 
@@ -1578,9 +1584,12 @@ class GameController:
                                     confirmed, stood_on_for, port_side)
         if encounters is not None:
             decision = self.last_decision
+            classified = decision.classified if decision.classified.size else decision.encounters
             for k, (i, code) in enumerate(zip(situation.target_ids, decision.encounters)):
                 memory = self.targets[int(i)]
-                memory.encounter = int(code)
+                # the classification, not the role: an overtaking ship whose risk lapses for a
+                # decision is still overtaking while her CPA is ahead (Rule 13(d))
+                memory.encounter = int(classified[k])
                 memory.stood_on = memory.stood_on + 1 if int(code) in STAND_ON_CODES else 0
                 # kept while her CPA on the new order is still ahead
                 memory.port_side_give_way = int(code) == int(Encounter.CROSSING_STAND_ON) or (

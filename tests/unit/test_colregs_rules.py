@@ -249,6 +249,24 @@ def test_the_controller_remembers_an_overtaking_encounter_between_decisions():
     assert ctrl.targets[7].encounter == Encounter.OVERTAKING
 
 
+def test_an_overtaking_encounter_is_remembered_through_a_decision_without_risk():
+    """Rule 13(d) while her CPA is ahead, risk or not: the own ship overtaking a slow ship; at
+    the second decision she is 1.5 nm on the port bow, passing clear (no risk, role NONE) and the
+    geometry alone says crossing; at the third the risk is back. The memory keeps the
+    classification, not the role: overtaking throughout (it was lost with the role before)."""
+    ctrl = GameController(ControllerParameters(algorithm="G", strategies=COLREGS, rules="colregs",
+                                               reference_speed=OWN_SPEED))
+    ids = np.array([7])
+    params = ctrl.params
+    assert decide(_situation([(6, 0, 1.5, -70)]), params).classified[0] == Encounter.CROSSING_STAND_ON
+    roles = []
+    for time, target in ((0.0, (6, 0, 2.0, -20)), (60.0, (6, 0, 1.5, -70)), (120.0, (6, 0, 1.0, -70))):
+        decision = ctrl.update(time, replace(_situation([target]), target_ids=ids))
+        roles.append((int(decision.encounters[0]), int(decision.classified[0]), ctrl.targets[7].encounter))
+    overtaking = int(Encounter.OVERTAKING)
+    assert roles == [(overtaking,) * 3, (int(Encounter.NONE), overtaking, overtaking), (overtaking,) * 3]
+
+
 def test_inside_the_backstop_range_the_release_waits_while_the_give_way_vessel_can_still_act():
     """Rule 17(b): released when collision can no longer be avoided by the give-way vessel
     alone. A ship overtaking at 20 kn 1.9 nm astern (6 kn closing, 19 min from her CPA) can still
