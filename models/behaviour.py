@@ -15,7 +15,9 @@ against the own ship, for the ``TargetBehaviour`` FMU:
     and keeps that classification until the risk is over. A give-way vessel (head-on, Rule 14;
     crossing with the own ship on its starboard side, Rule 15; overtaking, Rule 13) alters to
     starboard by the smallest multiple of ``alteration_step`` that gives DCPA >= D_s
-    (Rules 8 and 16, :func:`navgame.models.colregs.give_way_alteration`), holds it and returns
+    (Rules 8 and 16, :func:`navgame.models.colregs.give_way_alteration`), holds it (at each
+    decision it takes a larger one when needed, and when the one held no longer keeps D_s the
+    smallest larger one that does; never back towards port) and returns
     to ``ψ_k`` once the own ship is past and clear (Rule 8(d): TCPA <= 0 on the present motions,
     and no risk of collision on ``ψ_k``). A
     stand-on vessel keeps course and speed (Rule 17(a)(i)) until the range is below
@@ -207,6 +209,12 @@ class TargetBehaviour:
                          own.north, own.east, own.speed, own.course)
         return bool(dcpa < self.params.safe_distance and 0.0 < tcpa <= self.params.decision_horizon)
 
+    def _keeps_clear(self, this: ShipKinematics, own: ShipKinematics, course: float) -> bool:
+        """Whether ``this`` on ``course`` passes at D_s or more, or is past (TCPA <= 0)."""
+        dcpa, tcpa = cpa(this.north, this.east, this.speed, course,
+                         own.north, own.east, own.speed, own.course)
+        return bool(dcpa >= self.params.safe_distance or tcpa <= 0.0)
+
     def _colregs_update(self, this: ShipKinematics, own: ShipKinematics) -> None:
         p = self.params
         range_ = math.hypot(own.north - this.north, own.east - this.east)
@@ -232,4 +240,16 @@ class TargetBehaviour:
                                          own.north, own.east, own.course, own.speed,
                                          p.safe_distance, step=p.alteration_step,
                                          max_alteration=p.max_alteration)
-            self.alteration = max(self.alteration, float(needed))       # never back towards port
+            held = self.alteration
+            if needed <= held and not self._keeps_clear(this, own, p.reference_course + held):
+                # the alteration held no longer keeps clear (the own ship has moved) although a
+                # smaller one would: the smallest larger one that does (Rules 8(d), 16), still
+                # never back towards port. Measured: multi_5_mixed s3 held 48 deg on a 0.98-nm
+                # CPA at its 480-s re-plan (docs/colregs_control.md, *A COLREG target keeps clear*)
+                extra = give_way_alteration(this.north, this.east, p.reference_course + held, this.speed,
+                                            own.north, own.east, own.course, own.speed,
+                                            p.safe_distance, step=p.alteration_step,
+                                            max_alteration=p.max_alteration - held)
+                if self._keeps_clear(this, own, p.reference_course + held + extra):
+                    needed = held + extra
+            self.alteration = max(held, float(needed))                  # never back towards port

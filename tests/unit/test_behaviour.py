@@ -131,6 +131,22 @@ def test_colregs_give_way_crossing_alters_to_starboard_and_clears_by_ds():
     assert orders[-1] == 0.0                                         # back on its course
 
 
+def test_colregs_give_way_held_alteration_that_no_longer_clears_is_increased_not_reversed():
+    """Rules 8(d), 16: a give-way target holding 40 deg to starboard now heads straight at the own
+    ship 3 nm off (the own ship moved), while no alteration at all would pass at 1.93 nm. It
+    takes the smallest larger alteration that keeps D_s (60 deg: 1.03 nm), not the held one
+    (DCPA 0) and not a turn back towards port."""
+    b = _behaviour("colregs", 0.0)
+    b.encounter, b.alteration = Encounter.CROSSING_GIVE_WAY, math.radians(40.0)
+    bearing, distance = math.radians(40.0), nm_to_m(3.0)
+    own = ShipKinematics(distance * math.cos(bearing), distance * math.sin(bearing), math.pi, 0.0)
+    this = ShipKinematics(0.0, 0.0, bearing, V)
+    b.update(0.0, this, own)
+    assert math.degrees(b.alteration) == pytest.approx(60.0)
+    dcpa, _ = cpa(0.0, 0.0, V, b.course_order, own.north, own.east, own.speed, own.course)
+    assert dcpa >= nm_to_m(1.0)
+
+
 def test_colregs_stand_on_keeps_course_until_the_release_range():
     own = ShipKinematics(0.0, 0.0, math.radians(90.0), V)            # heading east
     target = ShipKinematics(-nm_to_m(3.5), nm_to_m(3.5), 0.0, V)     # south-east, heading north
