@@ -244,8 +244,8 @@ class TargetBehaviour:
             if needed <= held and not self._keeps_clear(this, own, p.reference_course + held):
                 # the alteration held no longer keeps clear (the own ship has moved) although a
                 # smaller one would: the smallest larger one that does (Rules 8(d), 16), still
-                # never back towards port. Measured: multi_5_mixed s3 held 48 deg on a 0.98-nm
-                # CPA at its 480-s re-plan (docs/colregs_control.md, *A COLREG target keeps clear*)
+                # never back towards port. Measured (docs/colregs_control.md, *A COLREG target
+                # keeps clear*): overtaken_x020_k15_t12 s2 passed G at 1.023 nm, now 1.389 nm
                 extra = give_way_alteration(this.north, this.east, p.reference_course + held, this.speed,
                                             own.north, own.east, own.course, own.speed,
                                             p.safe_distance, step=p.alteration_step,
