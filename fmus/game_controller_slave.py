@@ -27,7 +27,8 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   ``speed_change_rate``, and ``rules`` (Integer: 0 = article, 1 = colregs) with the Rules'
   ``head_on_sector``, ``overtaking_sector``, ``apparent_alteration``,
   ``apparent_speed_reduction``, ``stand_on_release_range``, ``hold_cost``, ``plan_hysteresis``,
-  ``release_lookahead``, ``stand_on_action_time``, ``stand_on_wait``, ``closing_alteration``, ``closing_hysteresis`` and ``departure_gain``;
+  ``release_lookahead``, ``stand_on_action_time``, ``stand_on_wait``, ``closing_alteration``,
+  ``closing_hysteresis`` and ``departure_gain``;
   ``closing_confirmations`` (Integer, 0-5, rules = article, G: how many closing manoeuvres make
   a target a pursuer G plays against, 0 = never; rules = colregs: how many confirm a closing
   target, before which G at fallback b first keeps D_s from every target on its course, 0 and 1 = the first).

@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .colregs import Encounter, classify_encounter, give_way_alteration, gives_way, stands_on
+from .colregs import Encounter, classify_encounter, give_way_alteration, gives_way, keeps_clear, stands_on
 from .kinematics import cpa
 from .risk import RiskWeights, collision_risk
 from .units import nm_to_m
@@ -210,10 +210,9 @@ class TargetBehaviour:
         return bool(dcpa < self.params.safe_distance and 0.0 < tcpa <= self.params.decision_horizon)
 
     def _keeps_clear(self, this: ShipKinematics, own: ShipKinematics, course: float) -> bool:
-        """Whether ``this`` on ``course`` passes at D_s or more, or is past (TCPA <= 0)."""
-        dcpa, tcpa = cpa(this.north, this.east, this.speed, course,
-                         own.north, own.east, own.speed, own.course)
-        return bool(dcpa >= self.params.safe_distance or tcpa <= 0.0)
+        """:func:`navgame.models.colregs.keeps_clear` of ``this`` on ``course`` against ``own``."""
+        return bool(keeps_clear(this.north, this.east, course, this.speed, own.north, own.east,
+                                own.course, own.speed, self.params.safe_distance))
 
     def _colregs_update(self, this: ShipKinematics, own: ShipKinematics) -> None:
         p = self.params

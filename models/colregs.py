@@ -242,6 +242,16 @@ def stands_on(encounter) -> bool:
     return Encounter(int(encounter)) in _STAND_ON
 
 
+def keeps_clear(north: float, east: float, course, speed: float, other_north: float,
+                other_east: float, other_course: float, other_speed: float,
+                safe_distance: float):
+    """Whether this vessel on ``course`` (rad, scalar or array) at ``speed`` keeps clear of the
+    other keeping course and speed: ``DCPA >= safe_distance``, or ``TCPA <= 0`` (the range opens
+    from now on). The sufficiency test of :func:`give_way_alteration` (Rules 8, 16)."""
+    dcpa, tcpa = cpa(north, east, speed, course, other_north, other_east, other_speed, other_course)
+    return (dcpa >= safe_distance) | (tcpa <= 0.0)
+
+
 def give_way_alteration(north: float, east: float, course: float, speed: float,
                         other_north: float, other_east: float, other_course: float,
                         other_speed: float, safe_distance: float, *,
@@ -294,7 +304,6 @@ def give_way_alteration(north: float, east: float, course: float, speed: float,
     candidates = np.arange(count + 1) * step
     if max_alteration - candidates[-1] > 1e-12:
         candidates = np.append(candidates, max_alteration)
-    dcpa, tcpa = cpa(north, east, speed, course + candidates,
-                     other_north, other_east, other_speed, other_course)
-    sufficient = (dcpa >= safe_distance) | (tcpa <= 0.0)
+    sufficient = keeps_clear(north, east, course + candidates, speed, other_north, other_east,
+                             other_course, other_speed, safe_distance)
     return float(candidates[int(np.argmax(sufficient))]) if sufficient.any() else float(max_alteration)

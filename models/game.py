@@ -1584,17 +1584,16 @@ class GameController:
                                     confirmed, stood_on_for, port_side)
         if encounters is not None:
             decision = self.last_decision
-            classified = decision.classified if decision.classified.size else decision.encounters
-            for k, (i, code) in enumerate(zip(situation.target_ids, decision.encounters)):
+            for i, code, classified, tcpa in zip(situation.target_ids, decision.encounters,
+                                                 decision.classified, decision.predicted_tcpa):
                 memory = self.targets[int(i)]
                 # the classification, not the role: an overtaking ship whose risk lapses for a
                 # decision is still overtaking while her CPA is ahead (Rule 13(d))
-                memory.encounter = int(classified[k])
+                memory.encounter = int(classified)
                 memory.stood_on = memory.stood_on + 1 if int(code) in STAND_ON_CODES else 0
                 # kept while her CPA on the new order is still ahead
                 memory.port_side_give_way = int(code) == int(Encounter.CROSSING_STAND_ON) or (
-                    memory.port_side_give_way and k < decision.predicted_tcpa.size
-                    and bool(decision.predicted_tcpa[k] > 0.0))
+                    memory.port_side_give_way and bool(tcpa > 0.0))
         self.decision_count += 1
         period = self.params.decision_period
         periods_done = math.floor((time - self.anchor_time) / period + GRID_TOLERANCE)

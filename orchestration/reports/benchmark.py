@@ -555,10 +555,9 @@ def write_report(out: Path, records, meta: dict, oracles=()) -> Path:
         "distance it fell behind a ship that never altered.", "",
         "## What the numbers show", ""]
     found = [text for labels in label_pairs for text in findings(table, pairs[labels], labels)]
-    if not found:        # a benchmark of one controller has no G-NG pair to compare
-        found = ["(no complete runs)" if not _complete(records) or label_pairs else
-                 "one controller per rules only (no G-NG pair to compare): see the tables below"]
-    lines += [f"- {text}" for text in found]
+    if not found and not label_pairs and _complete(records):   # one controller: nothing to pair
+        found = ["one controller per rules only (no G-NG pair to compare): see the tables below"]
+    lines += [f"- {text}" for text in found] or ["- (no complete runs)"]
     lines += ["", "## Per behaviour and algorithm", ""] + _markdown_table(table)
     if clear_start is not None:
         lines += ["", f"In parentheses: over the {len(clear_start)} of {len(starts)} situations whose "
