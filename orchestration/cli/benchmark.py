@@ -46,8 +46,8 @@ def register(subparsers) -> None:
                    help="what the decision horizon applies to: target (default; also every approach to "
                         "a target the route meets within it constrains) or pair (only pairs within it)")
     p.add_argument("--seeds", type=comma_list, default=("1",),
-                   help="comma-separated base seeds; every situation runs once per seed (ARPA noise "
-                        "and random targets differ; default 1)")
+                   help="base seeds, whole numbers and ranges (1-10, 1,2,5); every situation runs once "
+                        "per seed (ARPA noise and random targets differ; default 1)")
     p.add_argument("--oracle", type=comma_list, default=("keep-course", "colregs"),
                    help="behaviours whose situations get the oracle, the best constant own alteration "
                         "against the targets as they actually move (default keep-course,colregs; "
@@ -83,10 +83,10 @@ def selected_situations(situation_set: str, families):
 
 
 def _seeds(texts) -> tuple[int, ...]:
-    try:
-        return tuple(int(text) for text in texts)
-    except ValueError:
-        raise InvalidInputError(f"--seeds {','.join(texts)}: give comma-separated whole numbers") from None
+    """``--seeds``: whole numbers and ranges, as ``navgame seeds`` takes them (``1-10``,
+    ``1,2,5``, ``1-3,7``)."""
+    from ..studies.seeds import parse_seeds
+    return parse_seeds(",".join(texts))
 
 
 def cmd_benchmark(args) -> int:

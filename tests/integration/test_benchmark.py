@@ -146,6 +146,12 @@ def test_a_restart_reuses_every_run(benchmark_dir):
     assert len(list((out / "runs").glob("*__s2.json"))) == n
 
 
+def test_benchmark_seeds_take_ranges_as_navgame_seeds_does():
+    from navgame.orchestration.cli.benchmark import _seeds
+    assert _seeds(("1-3", "7")) == (1, 2, 3, 7)
+    assert _seeds(("4",)) == (4,)
+
+
 @pytest.mark.parametrize("args,needle", [
     (["--behaviours", "chase"], "--behaviours chase"),
     (["--algorithms", "G,XX"], "--algorithms"),
@@ -154,6 +160,8 @@ def test_a_restart_reuses_every_run(benchmark_dir):
     (["--set", "everything"], "--set"),
     (["--seeds", "1,x"], "--seeds"),
     (["--seeds", "1,1"], "--seeds"),
+    (["--seeds", "1-3,2"], "--seeds"),
+    (["--seeds", "3-1"], "--seeds"),
     (["--oracle", "chase"], "--oracle"),
     (["--hedge", "pray"], "--hedge"),
 ])
