@@ -21,7 +21,8 @@ Variables (SI; the capacity N of track slots is a build option, default 20):
   solution, 1 = robust, 2 = course-keeping), ``horizon_scope`` (Integer: what the decision
   horizon applies to, 0 = pair, 1 = target), the strategy progressions, D_s,
   T_s, the weights of eq. (6), ``decision_period``, ``decision_horizon``, ``reference_course``
-  ``advance_time``, ``hysteresis`` and ``robust_margin``; for the action space beyond the article (issue 16)
+  ``advance_time``, ``hysteresis``, ``robust_margin`` and G's way out ``recourse_reaction``,
+  ``recourse_range``, ``recourse_band`` (rules = colregs); for the action space beyond the article (issue 16)
   ``own_port_max_alteration``, the speed levels ``own_min_speed``/``own_speed_step`` and
   ``target_min_speed``/``target_speed_step``, ``speed_cost``, ``reference_speed``,
   ``speed_change_rate``, and ``rules`` (Integer: 0 = article, 1 = colregs) with the Rules'
@@ -133,6 +134,15 @@ REAL_PARAMETERS = STRATEGY_PARAMETERS + (
     ("robust_margin", nm_to_m(0.1), "G at fallback level 1: the robust hedge prefers the strategies "
                                      "that keep course-keeping targets this far beyond D_s + margin "
                                      "(m; 0 = every candidate alike)"),
+    ("recourse_reaction", 180.0, "rules = colregs, G at level 0: of the candidates within "
+                                 "recourse_band of the cheapest, the cheapest that leaves the fewest "
+                                 "manoeuvres of a target within recourse_range it could not answer "
+                                 "this much later (s; 0 = the cheapest)"),
+    ("recourse_range", nm_to_m(6.0), "rules = colregs, G: the targets whose manoeuvres the way out "
+                                     "counts are within this range (m)"),
+    ("recourse_band", math.radians(30.0), "rules = colregs, G: the way out is taken among the "
+                                          "candidates that cost at most this more than the "
+                                          "cheapest (rad)"),
 )
 PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time": "s",
                    "decision_period": "s",
@@ -143,7 +153,8 @@ PARAMETER_UNITS = {"safe_distance": "m", "safe_distance_margin": "m", "safe_time
                    "stand_on_release_range": "m", "hold_cost": "rad", "release_lookahead": "s",
                    "stand_on_action_time": "s", "stand_on_wait": "s",
                    "closing_alteration": "rad", "closing_hysteresis": "m", "departure_gain": "m",
-                   "plan_hysteresis": "m", "robust_margin": "m",
+                   "plan_hysteresis": "m", "robust_margin": "m", "recourse_reaction": "s",
+                   "recourse_range": "m", "recourse_band": "rad",
                    **{name: "rad" for name, *_ in STRATEGY_PARAMETERS}}
 INTEGER_PARAMETERS = (
     ("algorithm", 0, "0 = game control G (all target strategies), 1 = non-game control NG"),

@@ -44,8 +44,10 @@ fallback level        G (all target strategies assumed)        NG (course keepin
 
 What is taken at each level (``chosen_by``, :data:`CHOICES`):
 
-* **level 0**: ``min-deviation`` (default) the candidate with the smallest alteration,
-  ``min-risk`` the game solution on the candidates;
+* **level 0**: ``min-deviation`` (default) the candidate with the smallest alteration (G with
+  ``rules = "colregs"``: of those within ``recourse_band`` of the cheapest, the cheapest that
+  leaves the fewest target manoeuvres it could not answer, ``"way-out"``,
+  :func:`way_out_strategy`), ``min-risk`` the game solution on the candidates;
 * **level 1** (G only; parameter ``hedge``): ``"robust"`` (default) the candidate whose
   smallest DCPA over *every* target strategy is largest (:func:`robust_strategy`): of the
   strategies safe against course keeping, the one the worst manoeuvre of any target hurts least;
@@ -108,6 +110,7 @@ from .colregs_rules import (NOT_UNDER_WAY, RULES, RuleConstraints, RuleParameter
                             own_encounters, rule_constraints)
 from .kinematics import velocity
 from .pursuit import PURSUIT_HORIZON, pursuit_approach
+from .recourse import unanswerable_manoeuvres
 from .risk import (RiskMatrix, RiskWeights, TrackedSituation, collision_risk, own_speed_lag,
                    risk_matrix)
 from .hull import IMO_STOPPING_DECELERATION
@@ -138,7 +141,7 @@ HORIZON_SCOPES = ("pair", "target")
 CLOSING_CONFIRMATIONS = (0, 1, 2, 3, 4, 5)
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
-           "latest-conflict", "held")
+           "latest-conflict", "held", "way-out")
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
@@ -621,6 +624,15 @@ class ControllerParameters:
         itself (``overtaken_x345_k16_t16`` seed 3: 0.997 -> 1.030 nm) and nothing else gets
         worse; at 0.1 nm another COLREG overtaker is passed at 0.985 nm. Before the pursuer
         rule, 0.1 nm let an adversarial target collide in four more runs.
+    recourse_reaction, recourse_range, recourse_band
+        ``rules = "colregs"``, G at level 0 of ``min-deviation``: of the candidates that cost at
+        most ``recourse_band`` (rad, default 30 deg, the Rules' ``hold_cost``) more than the
+        cheapest, the cheapest that leaves the fewest manoeuvres of the targets within
+        ``recourse_range`` (m, default 6 nm) it could not answer ``recourse_reaction`` s later
+        (default 180: a decision period for the turn to show in the track, one to decide, one
+        for the own ship's turn; :mod:`navgame.models.recourse`, ``chosen_by = "way-out"``).
+        0 s: the cheapest candidate (before 2026-12-25). Measured on the standard encounter
+        set (docs/colregs_control.md, *A way out*).
     reference_speed
         ``u_ref`` (m/s): own speed strategies are fractions of it, and ``speed_order`` is the
         chosen fraction of it; 0 (default) takes the measured own speed for the risk matrix and
@@ -650,6 +662,9 @@ class ControllerParameters:
     advance_time: float = 0.0
     hysteresis: float | None = None
     robust_margin: float = nm_to_m(0.1)
+    recourse_reaction: float = 180.0
+    recourse_range: float = nm_to_m(6.0)
+    recourse_band: float = math.radians(30.0)
     closing_confirmations: int = 2
     reference_speed: float = 0.0
     speed_change_rate: float = IMO_STOPPING_DECELERATION
@@ -681,8 +696,10 @@ class ControllerParameters:
             object.__setattr__(self, "hysteresis", default_hysteresis(self.rules))
         if not (math.isfinite(self.hysteresis) and self.hysteresis >= 0.0):
             raise ValueError(f"hysteresis = {self.hysteresis!r} must be finite and >= 0")
-        if not (math.isfinite(self.robust_margin) and self.robust_margin >= 0.0):
-            raise ValueError(f"robust_margin = {self.robust_margin!r} must be finite and >= 0")
+        for name in ("robust_margin", "recourse_reaction", "recourse_range", "recourse_band"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f"{name} = {value!r} must be finite and >= 0")
         if not (math.isfinite(self.reference_speed) and self.reference_speed >= 0.0):
             raise ValueError(f"reference_speed = {self.reference_speed!r} must be finite and >= 0")
         if not (math.isfinite(self.speed_change_rate) and self.speed_change_rate > 0.0):
@@ -747,7 +764,8 @@ class ControllerParameters:
             decision_period=real["decision_period"], decision_horizon=real["decision_horizon"],
             reference_course=real["reference_course"], advance_time=real["advance_time"],
             hysteresis=None if real["hysteresis"] < 0.0 else real["hysteresis"],
-            robust_margin=real["robust_margin"])
+            robust_margin=real["robust_margin"], recourse_reaction=real["recourse_reaction"],
+            recourse_range=real["recourse_range"], recourse_band=real["recourse_band"])
 
 
 #: The flat form's integer parameters: name -> the choices its code indexes.
@@ -765,7 +783,8 @@ FLAT_REAL_PARAMETERS = ("own_max_alteration", "own_alteration_step", "target_max
                         "overtaking_sector", "apparent_alteration", "apparent_speed_reduction",
                         "stand_on_release_range", "hold_cost", "release_lookahead",
                         "closing_alteration", "closing_hysteresis", "departure_gain",
-                        "plan_hysteresis", "robust_margin", "stand_on_action_time", "stand_on_wait")
+                        "plan_hysteresis", "robust_margin", "stand_on_action_time", "stand_on_wait",
+                        "recourse_reaction", "recourse_range", "recourse_band")
 
 
 #: The default ``hysteresis`` (m) of the article's reading (:func:`default_hysteresis`).
@@ -909,14 +928,50 @@ def _held(matrix: RiskMatrix, params: ControllerParameters, chosen: int, chosen_
     return chosen, chosen_by
 
 
+def way_out_strategy(situation: TrackedSituation, params: ControllerParameters,
+                     rows: np.ndarray) -> tuple[int, str]:
+    """G's level-0 choice with ``rules = "colregs"``: of the candidate ``rows`` (ascending cost)
+    that cost at most ``recourse_band`` more than the cheapest, the first that leaves the
+    fewest target manoeuvres it could not answer ``recourse_reaction`` s later
+    (:func:`navgame.models.recourse.unanswerable_manoeuvres`); the cheapest (``min-deviation``)
+    when it leaves none, for NG, with the article's reading or with ``recourse_reaction = 0``.
+
+    Why: the cheapest candidate keeps ``D_s`` + margin from the targets as the Rules assume
+    them, and G re-plans every period; a target that turns onto the own ship 2 nm off can take
+    that margin before the own ship's answer takes effect. Measured on the standard encounter
+    set (docs/colregs_control.md, *A way out*)."""
+    cheapest = int(rows[0])
+    if params.algorithm != "G" or params.rules != "colregs" or params.recourse_reaction <= 0.0:
+        return cheapest, "min-deviation"
+    cost = params.strategies.own_costs
+    band = rows[cost[rows] <= cost[cheapest] + params.recourse_band + 1e-9]
+
+    def unanswered(candidates: np.ndarray) -> np.ndarray:
+        return unanswerable_manoeuvres(situation, params.strategies, params.reference_course,
+                                       params.reference_speed, candidates, params.safe_distance,
+                                       params.decision_horizon, params.recourse_reaction,
+                                       params.recourse_range, params.speed_change_rate)
+
+    # the cheapest first: it leaves a way out at most decisions, and scoring the band costs more
+    if band.size == 1 or unanswered(band[:1])[0] == 0:
+        return cheapest, "min-deviation"
+    row = int(band[int(np.argmin(unanswered(band)))])
+    return row, "min-deviation" if row == cheapest else "way-out"
+
+
 def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: int, rows: np.ndarray,
                      own: np.ndarray, candidates: np.ndarray,
-                     keeping: RiskMatrix | None = None) -> tuple[int, str]:
+                     keeping: RiskMatrix | None = None,
+                     situation: TrackedSituation | None = None) -> tuple[int, str]:
     """The row the decision rule takes, and what took it (module docstring); ``keeping``: the
-    matrix before the pursuit prediction, for max-dcpa's tie-break (:func:`max_dcpa_strategy`)."""
+    matrix before the pursuit prediction, for max-dcpa's tie-break (:func:`max_dcpa_strategy`);
+    ``situation``: the tracked situation, for G's way out at level 0 (:func:`way_out_strategy`;
+    None: the cheapest)."""
     scope = params.horizon_scope
     if level == 0:
         if params.selection == "min-deviation":
+            if situation is not None:
+                return way_out_strategy(situation, params, rows)
             return int(rows[0]), "min-deviation"                      # smallest acceptable alteration
         return pure_strategy(own, candidates), "game"
     if level == 1:                                                    # G only
@@ -940,7 +995,7 @@ def _chosen_strategy(matrix: RiskMatrix, params: ControllerParameters, level: in
 
 def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None = None,
            constraints: RuleConstraints | None = None, keeping: RiskMatrix | None = None,
-           pursuers: np.ndarray | None = None) -> Decision:
+           pursuers: np.ndarray | None = None, situation: TrackedSituation | None = None) -> Decision:
     """Decide from a computed risk matrix (docs/architecture.md §4, steps 2–4); ``previous`` is
     the row of the order in force (for the hysteresis of the fallback levels), None at the first.
 
@@ -952,19 +1007,20 @@ def choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | Non
     none), which breaks max-dcpa's near-ties (:func:`max_dcpa_strategy`); ``pursuers`` (K,):
     the pursued targets not yet confirmed, whose worst case at fallback level 2 does not
     outweigh keeping ``D_s`` from every target on its course (:func:`_safe_from_the_others`).
+    ``situation``: the tracked situation, for G's way out (:func:`way_out_strategy`; None: off).
     """
     if constraints is None:
         return _choose(matrix, params, previous, matrix, None, keeping=keeping)
     # in a duty conflict the stand-on targets' rule gives way to the give-way duty (logged in
     # set_aside only), not to Rule 2(b)
     in_force = constraints.duty_conflict if constraints.duty_conflict is not None else constraints
-    decision, set_aside = _complying_decision(matrix, params, previous, constraints, keeping)
+    decision, set_aside = _complying_decision(matrix, params, previous, constraints, keeping, situation)
     if set_aside and constraints.duty_conflict is not None:
         decision, set_aside = _complying_decision(matrix, params, previous, constraints.duty_conflict,
-                                                  keeping)
+                                                  keeping, situation)
     if set_aside:
         departed = _choose(matrix, params, previous, matrix, None, constraints.broken_rules(),
-                           keeping)
+                           keeping, situation)
         kept = _kept_within_rules(matrix, params, previous, in_force, departed)
         decision, set_aside = (departed, True) if kept is None else (kept, False)
     safe = _safe_from_the_others(decision, matrix, keeping, params, pursuers, constraints)
@@ -1010,15 +1066,16 @@ def _safe_from_the_others(decision: Decision, matrix: RiskMatrix, keeping: RiskM
 
 
 def _complying_decision(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
-                        constraints: RuleConstraints,
-                        keeping: RiskMatrix | None = None) -> tuple[Decision, bool]:
+                        constraints: RuleConstraints, keeping: RiskMatrix | None = None,
+                        situation: TrackedSituation | None = None) -> tuple[Decision, bool]:
     """The decision among the strategies that comply with ``constraints``, on the matrix the
     rules assume, and whether it must set the rules aside (no complying strategy acceptable
     even against course keeping)."""
     complying = constraints.complying_rows
     assumed = assumed_by_rules(matrix, constraints)
     keeping = None if keeping is None else assumed_by_rules(keeping, constraints)
-    decision = _choose(assumed, params, previous, matrix, complying, keeping=keeping)
+    decision = _choose(assumed, params, previous, matrix, complying, keeping=keeping,
+                       situation=situation)
     decision = _held_in_force(decision, params, constraints.held_row, assumed, matrix)
     return decision, decision.fallback_level == 2 or not complying[decision.strategy_index]
 
@@ -1135,10 +1192,12 @@ def _plan_kept_acceptable(matrix: RiskMatrix, params: ControllerParameters, prev
 
 def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | None,
             reported: RiskMatrix, allowed: np.ndarray | None,
-            broken: np.ndarray | None = None, keeping: RiskMatrix | None = None) -> Decision:
+            broken: np.ndarray | None = None, keeping: RiskMatrix | None = None,
+            situation: TrackedSituation | None = None) -> Decision:
     """:func:`choose` on ``matrix`` among the ``allowed`` rows (all when None), preferring at
     each level the rows with the fewest ``broken`` rules; ``reported`` gives the predicted
-    DCPA/TCPA of the log, ``keeping`` the matrix before the pursuit prediction."""
+    DCPA/TCPA of the log, ``keeping`` the matrix before the pursuit prediction, ``situation``
+    the tracked situation for G's way out (None: off)."""
     keeping_only = params.course_keeping_only
     ds, margin, horizon = params.safe_distance, params.safe_distance_margin, params.decision_horizon
     scope = params.horizon_scope
@@ -1160,7 +1219,7 @@ def _choose(matrix: RiskMatrix, params: ControllerParameters, previous: int | No
     solution = solver(game[rows])
     own = np.zeros(game.shape[0])
     own[rows] = solution.row_strategy
-    chosen, chosen_by = _chosen_strategy(matrix, params, level, rows, own, candidates, keeping)
+    chosen, chosen_by = _chosen_strategy(matrix, params, level, rows, own, candidates, keeping, situation)
     if level > 0:
         chosen, chosen_by = _held(matrix, params, chosen, chosen_by, previous, candidates)
     column = int(np.argmax(game[chosen]))
@@ -1485,7 +1544,7 @@ def decide(situation: TrackedSituation, params: ControllerParameters,
         decision = choose(matrix, params, previous,
                           colregs_constraints(situation, params, matrix, held, closing, previous_encounters,
                                               stood_on_for, port_side_give_way),
-                          keeping, None if keeping is None else unconfirmed)
+                          keeping, None if keeping is None else unconfirmed, situation)
         decision = replace(decision, closing=closing.copy())
     if decision.speed_factor != 1.0 and params.reference_speed == 0.0:
         decision = replace(decision, speed_order=decision.speed_factor * situation.own_speed)

@@ -184,7 +184,7 @@ class RiskMatrix:
         return int(column) if course_keeping_only else int(column) // self.shape[2]
 
 
-def _cpa_with_advance(rel_north, rel_east, own_v_now, own_v_new, target_v, advance_time):
+def cpa_after_delay(rel_north, rel_east, own_v_now, own_v_new, target_v, advance_time):
     """DCPA/TCPA when the own ship keeps its present velocity for ``advance_time`` (s), then turns.
 
     The minimum distance is the smaller of the minimum over ``[0, t_a]`` (present own velocity)
@@ -265,7 +265,7 @@ def risk_matrix(situation: TrackedSituation, strategies: StrategySet, reference_
     lag = own_speed_lag(own_speed, situation.own_speed, speed_change_rate)
     if advance_time > 0.0 or lag.any():
         own_v_now = velocity(situation.own_speed, situation.own_course)
-        dcpa, tcpa = _cpa_with_advance(rel_north, rel_east, own_v_now, own_v, target_v,
+        dcpa, tcpa = cpa_after_delay(rel_north, rel_east, own_v_now, own_v, target_v,
                                        advance_time + lag)
     else:
         dcpa, tcpa = dcpa_tcpa(rel_north, rel_east, target_v[0] - own_v[0],

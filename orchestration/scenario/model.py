@@ -235,6 +235,13 @@ class Control(_Strict):
     #: G's robust hedge at fallback level 1 prefers the strategies that keep course-keeping
     #: targets this far beyond D_s + margin (0: every candidate alike; docs/safe_game_control.md)
     robust_margin_nm: Annotated[float, Field(ge=0.0, le=5.0)] = 0.1
+    #: rules = "colregs", G at level 0: of the candidates within recourse_band_deg of the
+    #: cheapest, the cheapest that leaves the fewest manoeuvres of a target within
+    #: recourse_range_nm it could not answer this much later (0: the cheapest;
+    #: navgame.models.recourse, docs/colregs_control.md)
+    recourse_reaction_s: Annotated[float, Field(ge=0.0, le=3600.0)] = 180.0
+    recourse_range_nm: Annotated[float, Field(ge=0.0, le=50.0)] = 6.0
+    recourse_band_deg: Annotated[float, Field(ge=0.0, le=360.0)] = 30.0
     #: rules = "article", G: after this many closing manoeuvres of a target G plays against its
     #: reply every period (0: never, the article read literally; docs/safe_game_control.md)
     closing_confirmations: Annotated[int, Field(ge=min(CLOSING_CONFIRMATIONS),

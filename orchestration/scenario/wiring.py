@@ -186,6 +186,9 @@ def controller_parameters_of(c, own_speed_kn: float, own_course_deg: float) -> d
         # -1: the controller's default for its rules (navgame.models.game.default_hysteresis)
         "hysteresis": -1.0 if c.hysteresis_nm is None else nm_to_m(c.hysteresis_nm),
         "robust_margin": nm_to_m(c.robust_margin_nm),
+        "recourse_reaction": c.recourse_reaction_s,
+        "recourse_range": nm_to_m(c.recourse_range_nm),
+        "recourse_band": deg_to_rad(c.recourse_band_deg),
     }
 
 
