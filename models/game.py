@@ -142,6 +142,8 @@ CLOSING_CONFIRMATIONS = (0, 1, 2, 3, 4, 5)
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
            "latest-conflict", "held", "way-out")
+#: How many candidates G's way out scores at a time, after the cheapest (:func:`way_out_strategy`).
+RECOURSE_CHUNK = 8
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
@@ -952,10 +954,15 @@ def way_out_strategy(situation: TrackedSituation, params: ControllerParameters,
                                        params.decision_horizon, params.recourse_reaction,
                                        params.recourse_range, params.speed_change_rate)
 
-    # the cheapest first: it leaves a way out at most decisions, and scoring the band costs more
-    if band.size == 1 or unanswered(band[:1])[0] == 0:
-        return cheapest, "min-deviation"
-    row = int(band[int(np.argmin(unanswered(band)))])
+    # in cost order, to the first that leaves none: the cheapest does at most decisions, and
+    # scoring the whole band costs ten times the rest of the decision (Table 1, 14 ships)
+    counts, start = [], 0
+    for stop in (1, *range(1 + RECOURSE_CHUNK, band.size + RECOURSE_CHUNK, RECOURSE_CHUNK)):
+        counts.append(unanswered(band[start:stop]))
+        start = stop
+        if start >= band.size or not counts[-1].all():
+            break
+    row = int(band[int(np.argmin(np.concatenate(counts)))])
     return row, "min-deviation" if row == cheapest else "way-out"
 
 

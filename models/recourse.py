@@ -97,20 +97,24 @@ def _count(rows, s, near, rel_n, rel_e, speed, own_n, own_e, tgt_n, tgt_e, j0, s
     at_e = now_e * early + vi_e * (reaction - early)                                  # (R,)
     p_n = rel_n[None, :, None] + tgt_n[None] * reaction - at_n[:, None, None]
     p_e = rel_e[None, :, None] + tgt_e[None] * reaction - at_e[:, None, None]        # (R,K,J)
-    # the answer i' from there, after its speed-change delay from speed i: (R, I', K, J)
     delay = np.abs(speed[None, :] - speed[rows][:, None]) / (2.0 * rate)             # (R,I')
-    d_k, t_k = cpa_after_delay(p_n[:, None], p_e[:, None],
-                               (vi_n[:, None, None, None], vi_e[:, None, None, None]),
-                               (own_n[None, :, None, None], own_e[None, :, None, None]),
-                               (tgt_n[None, None], tgt_e[None, None]), delay[:, :, None, None])
-    answers_k = (d_k >= safe_distance) | (t_k > horizon)
-    # every other target on its course, from where it is at `reaction`: (R, I', K)
+    # every other target on its course, from where it is at `reaction`, for each answer i'
     d_o, t_o = cpa_after_delay(p_n[:, None, :, j0], p_e[:, None, :, j0],
                                (vi_n[:, None, None], vi_e[:, None, None]),
                                (own_n[None, :, None], own_e[None, :, None]),
                                (tgt_n[None, None, :, j0], tgt_e[None, None, :, j0]), delay[:, :, None])
     misses = ~((d_o >= safe_distance) | (t_o > horizon))
     others_kept = (misses.sum(axis=2, keepdims=True) - misses) == 0                  # (R,I',K)
-    answerable = first_ok & np.any(answers_k & others_kept[..., None], axis=1)       # (R,K,J)
+    # the answer "hold i" first: it answers most manoeuvres, and only the rest need every i'
+    d_i, t_i = dcpa_tcpa(p_n, p_e, tgt_n[None] - vi_n[:, None, None], tgt_e[None] - vi_e[:, None, None])
+    held_kept = others_kept[np.arange(rows.size), rows][:, :, None]                 # (R,K,1)
+    answerable = first_ok & (((d_i >= safe_distance) | (t_i > horizon)) & held_kept)
+    r, k, j = np.nonzero(first_ok & ~answerable & near[None, :, None])                # (P,) each
+    if r.size:
+        d_k, t_k = cpa_after_delay(p_n[r, k, j][:, None], p_e[r, k, j][:, None],
+                                   (vi_n[r][:, None], vi_e[r][:, None]), (own_n[None], own_e[None]),
+                                   (tgt_n[k, j][:, None], tgt_e[k, j][:, None]), delay[r])  # (P,I')
+        answers = ((d_k >= safe_distance) | (t_k > horizon)) & others_kept[r, :, k]
+        answerable[r, k, j] = answers.any(axis=1)
     answerable |= ~near[None, :, None]
     return np.count_nonzero(~answerable, axis=(1, 2))
