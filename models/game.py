@@ -110,7 +110,7 @@ from .colregs_rules import (NOT_UNDER_WAY, RULES, RuleConstraints, RuleParameter
                             own_encounters, rule_constraints)
 from .kinematics import velocity
 from .pursuit import PURSUIT_HORIZON, pursuit_approach
-from .recourse import unanswerable_manoeuvres
+from .recourse import ROW_CHUNK, unanswerable_manoeuvres
 from .risk import (RiskMatrix, RiskWeights, TrackedSituation, collision_risk, own_speed_lag,
                    risk_matrix)
 from .hull import IMO_STOPPING_DECELERATION
@@ -142,8 +142,6 @@ CLOSING_CONFIRMATIONS = (0, 1, 2, 3, 4, 5)
 #: What chose a decision's strategy (``Decision.chosen_by``); the FMU outputs the index.
 CHOICES = ("no-threat", "min-deviation", "game", "robust", "course-keeping", "max-dcpa",
            "latest-conflict", "held", "way-out")
-#: How many candidates G's way out scores at a time, after the cheapest (:func:`way_out_strategy`).
-RECOURSE_CHUNK = 8
 #: Probabilities closer than this count as tied (the smaller alteration wins).
 PROBABILITY_TIE = 1e-9
 #: A decision is due this fraction of a period early (communication steps accumulate round-off).
@@ -956,13 +954,12 @@ def way_out_strategy(situation: TrackedSituation, params: ControllerParameters,
 
     # in cost order, to the first that leaves none: the cheapest does at most decisions, and
     # scoring the whole band costs ten times the rest of the decision (Table 1, 14 ships)
-    counts, start = [], 0
-    for stop in (1, *range(1 + RECOURSE_CHUNK, band.size + RECOURSE_CHUNK, RECOURSE_CHUNK)):
-        counts.append(unanswered(band[start:stop]))
-        start = stop
-        if start >= band.size or not counts[-1].all():
+    counts = unanswered(band[:1])
+    for start in range(1, band.size, ROW_CHUNK):
+        if not counts.all():
             break
-    row = int(band[int(np.argmin(np.concatenate(counts)))])
+        counts = np.concatenate([counts, unanswered(band[start:start + ROW_CHUNK])])
+    row = int(band[int(np.argmin(counts))])
     return row, "min-deviation" if row == cheapest else "way-out"
 
 

@@ -48,7 +48,8 @@ from __future__ import annotations
 import numpy as np
 
 from .kinematics import dcpa_tcpa, velocity
-from .risk import TrackedSituation, cpa_after_delay
+from .hull import IMO_STOPPING_DECELERATION
+from .risk import TrackedSituation, cpa_after_delay, own_speed_lag
 from .strategies import StrategySet
 
 #: Rows scored at once: the arrays are (rows, own strategies, targets, target strategies).
@@ -58,7 +59,8 @@ ROW_CHUNK = 8
 def unanswerable_manoeuvres(situation: TrackedSituation, strategies: StrategySet,
                             reference_course: float, reference_speed: float, rows: np.ndarray,
                             safe_distance: float, decision_horizon: float, reaction: float,
-                            scope_range: float, speed_change_rate: float = 0.0123) -> np.ndarray:
+                            scope_range: float,
+                            speed_change_rate: float = IMO_STOPPING_DECELERATION) -> np.ndarray:
     """(len(rows),) per own strategy of ``rows``, how many (target within ``scope_range``,
     target strategy) manoeuvres taken now it could not answer after ``reaction`` s (module
     docstring). ``reference_speed`` 0: the own speed levels are fractions of the measured
@@ -91,13 +93,13 @@ def _count(rows, s, near, rel_n, rel_e, speed, own_n, own_e, tgt_n, tgt_e, j0, s
     first_ok = np.hypot(rel_n[None, :, None] + w_n * t_first,
                         rel_e[None, :, None] + w_e * t_first) >= safe_distance
     # where the own ship is at `reaction`: at speed i after its equivalent speed-change delay
-    early = np.minimum(np.abs(speed[rows] - s.own_speed) / (2.0 * rate), reaction)
+    early = np.minimum(own_speed_lag(speed[rows], s.own_speed, rate), reaction)
     now_n, now_e = velocity(s.own_speed, s.own_course)
     at_n = now_n * early + vi_n * (reaction - early)
     at_e = now_e * early + vi_e * (reaction - early)                                  # (R,)
     p_n = rel_n[None, :, None] + tgt_n[None] * reaction - at_n[:, None, None]
     p_e = rel_e[None, :, None] + tgt_e[None] * reaction - at_e[:, None, None]        # (R,K,J)
-    delay = np.abs(speed[None, :] - speed[rows][:, None]) / (2.0 * rate)             # (R,I')
+    delay = own_speed_lag(speed[None, :], speed[rows][:, None], rate)               # (R,I')
     # every other target on its course, from where it is at `reaction`, for each answer i'
     d_o, t_o = cpa_after_delay(p_n[:, None, :, j0], p_e[:, None, :, j0],
                                (vi_n[:, None, None], vi_e[:, None, None]),

@@ -75,8 +75,10 @@ SMALL = StrategySet.from_degrees(60.0, 30.0, 60.0, 60.0, "small", own_port_max_d
                                  target_min_speed=1.0, target_speed_step=1.0)
 
 
+# the last one comes inside D_s within the first leg for some of her strategies, and holding the
+# candidate opens the range again afterwards: only the first leg's test makes those unanswerable
 @pytest.mark.parametrize("geometry", [(2.3, 6.0, 237.4, 8.7), (1.6, 40.0, 260.0, 10.0),
-                                      (3.0, -30.0, 120.0, 12.0)])
+                                      (3.0, -30.0, 120.0, 12.0), (1.1, 60.0, 250.0, 12.0)])
 def test_the_count_agrees_with_a_sampled_simulation_of_the_legs(geometry):
     situation = _ship(*geometry)
     rows = np.arange(SMALL.own_count)
