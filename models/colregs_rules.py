@@ -274,18 +274,22 @@ def rule_constraints(encounters: np.ndarray, at_risk: np.ndarray, released: np.n
     hold = np.zeros(i_count, dtype=bool)
     hold[held_row] = True
     not_to_port = not_to_port_of(own_alterations, held_row)
-    for k, role in enumerate(roles):
-        if role == Encounter.HEAD_ON:
+    # the codes as plain ints once: an Enum attribute per target and comparison cost ~5 us each
+    head_on, give_way, overtaking, stand_on, overtaken = (
+        int(Encounter.HEAD_ON), int(Encounter.CROSSING_GIVE_WAY), int(Encounter.OVERTAKING),
+        int(Encounter.CROSSING_STAND_ON), int(Encounter.OVERTAKEN))
+    for k, role in enumerate(roles.tolist()):
+        if role == head_on:
             rows[:, k], columns[k] = starboard, target_starboard | keep
-        elif role == Encounter.CROSSING_GIVE_WAY:
+        elif role == give_way:
             rows[:, k], columns[k] = starboard, keep
-        elif role == Encounter.OVERTAKING:
+        elif role == overtaking:
             rows[:, k], columns[k] = either, keep
-        elif role == Encounter.CROSSING_STAND_ON:
+        elif role == stand_on:
             rows[:, k] = not_to_port if released[k] else hold
             columns[k] = target_starboard | keep
             constrains[k] = bool(released[k])
-        elif role == Encounter.OVERTAKEN:
+        elif role == overtaken:
             rows[:, k] = True if released[k] else hold
             columns[k] = target_either | keep
             constrains[k] = bool(released[k])

@@ -35,19 +35,28 @@ def velocity(speed, course):
 def dcpa_tcpa(rel_north, rel_east, rel_vnorth, rel_veast):
     """DCPA (m) and TCPA (s) from relative position and velocity (target minus own).
 
-    Arguments broadcast against each other; the results have the broadcast shape.
+    Arguments broadcast against each other; the results have the broadcast shape (numpy
+    scalars for scalar input). The arithmetic runs in two buffers of that shape rather than in
+    a fresh array per operation: for the risk matrix (65 x 14 x 39) allocating and first
+    touching a new 280 kB array per step cost more than the step itself.
     """
     rel_north, rel_east, rel_vnorth, rel_veast = np.broadcast_arrays(
         np.asarray(rel_north, float), np.asarray(rel_east, float),
         np.asarray(rel_vnorth, float), np.asarray(rel_veast, float))
-    speed_sq = rel_vnorth * rel_vnorth + rel_veast * rel_veast
-    closing = rel_north * rel_vnorth + rel_east * rel_veast          # p . v
+    speed_sq = np.multiply(rel_vnorth, rel_vnorth, out=np.empty(rel_north.shape))
+    speed_sq += rel_veast * rel_veast
+    tcpa = np.multiply(rel_north, rel_vnorth, out=np.empty(rel_north.shape))
+    tcpa += rel_east * rel_veast                                     # p . v
     moving = speed_sq > RELATIVE_SPEED_EPS ** 2
-    tcpa = np.where(moving, -closing / np.where(moving, speed_sq, 1.0), 0.0)
-    tcpa = np.maximum(tcpa, 0.0)                                     # receding: CPA is now
-    cpa_north = rel_north + rel_vnorth * tcpa
-    cpa_east = rel_east + rel_veast * tcpa
-    return np.hypot(cpa_north, cpa_east), tcpa
+    np.negative(tcpa, out=tcpa)
+    np.divide(tcpa, speed_sq, out=tcpa, where=moving)               # -(p . v) / |v|^2
+    np.copyto(tcpa, 0.0, where=~moving)
+    np.maximum(tcpa, 0.0, out=tcpa)                                  # receding: CPA is now
+    cpa_north = np.multiply(rel_vnorth, tcpa, out=speed_sq)
+    cpa_north += rel_north
+    cpa_east = rel_veast * tcpa
+    cpa_east += rel_east
+    return np.hypot(cpa_north, cpa_east, out=cpa_north)[()], tcpa[()]
 
 
 def relative_motion(own_north, own_east, own_speed, own_course,

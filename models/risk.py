@@ -189,15 +189,45 @@ def cpa_after_delay(rel_north, rel_east, own_v_now, own_v_new, target_v, advance
 
     The minimum distance is the smaller of the minimum over ``[0, t_a]`` (present own velocity)
     and the CPA after ``t_a`` (new own velocity); targets take their strategy at once.
+
+    The first leg depends on the own strategy only through ``t_a``. When ``t_a`` varies along
+    the first axis alone and takes few values there (the risk matrix: one per speed level of
+    65 own strategies), the first leg is computed once per value and indexed back; every
+    element is the same floating-point operation either way, so the results are identical.
     """
     v1n, v1e = target_v[0] - own_v_now[0], target_v[1] - own_v_now[1]
-    _, t_free = dcpa_tcpa(rel_north, rel_east, v1n, v1e)
-    t1 = np.minimum(t_free, advance_time)
-    d1 = np.hypot(rel_north + v1n * t1, rel_east + v1e * t1)
-    pa_n, pa_e = rel_north + v1n * advance_time, rel_east + v1e * advance_time
+    advance = np.asarray(advance_time, float)
+    delays, rows = _distinct_first_axis(advance, rel_north, rel_east, v1n, v1e)
+    if rows is None:
+        d1, t1, pa_n, pa_e = _first_leg(rel_north, rel_east, v1n, v1e, advance)
+    else:
+        d1, t1, pa_n, pa_e = (leg[rows] for leg in _first_leg(rel_north, rel_east, v1n, v1e, delays))
     d2, t2 = dcpa_tcpa(pa_n, pa_e, target_v[0] - own_v_new[0], target_v[1] - own_v_new[1])
     first = d1 < d2
-    return np.where(first, d1, d2), np.where(first, t1, advance_time + t2)
+    return np.minimum(d1, d2), np.where(first, t1, advance + t2)
+
+
+def _first_leg(rel_north, rel_east, v1n, v1e, advance):
+    """Minimum distance and its time over ``[0, t_a]`` on the present velocities, and the
+    relative position at ``t_a``: ``(d1, t1, p_n(t_a), p_e(t_a))``."""
+    _, t_free = dcpa_tcpa(rel_north, rel_east, v1n, v1e)
+    t1 = np.minimum(t_free, advance)
+    d1 = np.hypot(rel_north + v1n * t1, rel_east + v1e * t1)
+    return d1, t1, rel_north + v1n * advance, rel_east + v1e * advance
+
+
+def _distinct_first_axis(advance: np.ndarray, *first_leg_inputs):
+    """``(delays, rows)`` with ``advance == delays[rows]`` along axis 0 when ``advance`` varies
+    on its first axis only, the other first-leg inputs do not vary there, and values repeat;
+    ``(advance, None)`` otherwise (compute the first leg directly)."""
+    if advance.ndim == 0 or advance.shape[0] < 2 or any(n != 1 for n in advance.shape[1:]):
+        return advance, None
+    if any(np.ndim(x) >= advance.ndim and np.shape(x)[-advance.ndim] != 1 for x in first_leg_inputs):
+        return advance, None
+    delays, rows = np.unique(advance.reshape(advance.shape[0]), return_inverse=True)
+    if delays.size == advance.shape[0]:
+        return advance, None
+    return delays.reshape((-1,) + advance.shape[1:]), rows.reshape(-1)
 
 
 def own_speed_lag(speeds: np.ndarray, present_speed: float, speed_change_rate: float) -> np.ndarray:

@@ -1,6 +1,6 @@
 """Decision latency of G with ``rules = "colregs"`` and the full COLREG action space on Table 1.
 
-Run: ``python tests/benchmarks/bench_colregs_decision.py [--decisions N] [--repeats R]``
+Run: ``python tests/benchmarks/bench_colregs_decision.py [--decisions N] [--repeats R] [--baseline REV]``
 (not collected by pytest; issue 16, item 5).
 
 The situations are those of ``bench_decision.py`` (Table 1 open loop, a decision a minute).
@@ -14,7 +14,10 @@ game of the 14 targets is 65 x 546. For each decision it times, in one run,
   reduction, then HiGHS through highspy), HiGHS through ``scipy.optimize.linprog`` on the same
   reduced LP (what navgame used before), and nashpy's ``linear_program`` on the full game;
 
-checks that the three values agree, and prints medians and ratios.
+checks that the three values agree, and prints medians and ratios. With ``--baseline REV`` it
+instead times the whole decision of this code and of git revision REV's models alternately
+(three rounds each, :func:`bench_decision.baseline_latency`) and prints the ratios: on this
+shared machine only times taken in one run compare.
 """
 from __future__ import annotations
 
@@ -26,7 +29,7 @@ import nashpy
 import numpy as np
 from scipy.optimize import linprog
 
-from bench_decision import OWN_SPEED, best_time, table1_situation
+from bench_decision import OWN_SPEED, baseline_latency, best_time, table1_situation
 from navgame.models.game import (ControllerParameters, decide, dominated_columns,
                                  solve_matrix_game)
 from navgame.models.risk import risk_matrix
@@ -53,11 +56,34 @@ def nashpy_value(matrix: np.ndarray) -> float:
     return float(p @ matrix @ q)
 
 
+def colregs_parameters(strategies) -> ControllerParameters:
+    """G with ``rules = "colregs"`` on Table 1 (the own ship's 12 kn as reference speed)."""
+    return ControllerParameters(algorithm="G", strategies=strategies, rules="colregs",
+                                reference_speed=OWN_SPEED, safe_distance_margin=92.6,
+                                decision_horizon=1800.0)
+
+
+def latency(decisions: int, repeats: int) -> float:
+    """Median over the decisions of the best of ``repeats`` whole decisions (ms)."""
+    params = colregs_parameters(strategy_set("colregs"))
+    return 1e3 * statistics.median(best_time(lambda: decide(table1_situation(60.0 * n), params), repeats)[0]
+                                   for n in range(decisions))
+
+
+def compare(revision: str, decisions: int, repeats: int, rounds: int = 3) -> None:
+    """The whole decision's median of this code against ``revision``'s, alternating."""
+    now, before = [], []
+    for _ in range(rounds):
+        now.append(latency(decisions, repeats))
+        before.append(baseline_latency(revision, decisions, repeats, "latency", "bench_colregs_decision"))
+    print(f"whole G decision, rules = colregs, Table 1, {decisions} decisions (median ms): this code "
+          f"{', '.join(f'{x:.3f}' for x in now)}; {revision} {', '.join(f'{x:.3f}' for x in before)}; "
+          f"{revision} / this code per round {', '.join(f'{b / a:.2f}' for a, b in zip(now, before))}")
+
+
 def run(decisions: int, repeats: int) -> dict:
     strategies = strategy_set("colregs")
-    params = ControllerParameters(algorithm="G", strategies=strategies, rules="colregs",
-                                  reference_speed=OWN_SPEED, safe_distance_margin=92.6,
-                                  decision_horizon=1800.0)
+    params = colregs_parameters(strategies)
     times = {key: [] for key in ("decide", "ours", "linprog", "nashpy")}
     worst = 0.0
     shape = None
@@ -83,7 +109,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--decisions", type=int, default=30)
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--baseline", default=None, metavar="REV",
+                        help="compare the whole decision's time with git revision REV's (alternating runs)")
     args = parser.parse_args()
+    if args.baseline:
+        compare(args.baseline, args.decisions, args.repeats)
+        return
     r = run(args.decisions, args.repeats)
     ms = r["median_ms"]
     print(f"Table 1, rules = colregs, action space 'colregs', G: {r['decisions']} decisions, "

@@ -150,9 +150,9 @@ def controller_latency(decisions: int, repeats: int) -> float:
 
 
 def baseline_latency(revision: str, decisions: int, repeats: int,
-                     function: str = "latency") -> float:
-    """:func:`latency` (or ``function``) of git ``revision``'s models, in a subprocess on a
-    temporary worktree."""
+                     function: str = "latency", module: str = "bench_decision") -> float:
+    """:func:`latency` (or ``function`` of the benchmark ``module`` beside this one) of git
+    ``revision``'s models, in a subprocess on a temporary worktree."""
     import os
     import subprocess
     import sys
@@ -167,8 +167,8 @@ def baseline_latency(revision: str, decisions: int, repeats: int,
         try:
             package.mkdir(parents=True)
             (package / "models").symlink_to(tree / "models", target_is_directory=True)
-            code = (f"import sys; sys.path.insert(0, {str(here)!r}); import bench_decision;"
-                    f"print(bench_decision.{function}({decisions}, {repeats}))")
+            code = (f"import sys; sys.path.insert(0, {str(here)!r}); import {module};"
+                    f"print({module}.{function}({decisions}, {repeats}))")
             out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                                  env={**os.environ, "PYTHONPATH": str(package.parent)}, cwd=tmp)
         finally:

@@ -130,3 +130,29 @@ def test_finite_input_gives_finite_and_consistent_output(pn, pe, vn, ve):
     # No later time on the relative track is closer than the CPA.
     for later in (0.0, 0.5 * float(t), 2.0 * float(t) + 1.0):
         assert d <= math.hypot(pn + vn * later, pe + ve * later) * (1 + 1e-9) + 1e-6
+
+
+def test_dcpa_tcpa_buffers_give_the_plain_formula_bit_for_bit():
+    # dcpa_tcpa computes in two buffers (for speed); the values must be those of the plain
+    # expressions of the module docstring, operation for operation, under broadcasting, for
+    # still and receding geometries, and scalars stay scalars.
+    rng = np.random.default_rng(3)
+
+    def plain(pn, pe, vn, ve):
+        pn, pe, vn, ve = np.broadcast_arrays(*(np.asarray(x, float) for x in (pn, pe, vn, ve)))
+        speed_sq = vn * vn + ve * ve
+        moving = speed_sq > 1e-18
+        t = np.maximum(np.where(moving, -(pn * vn + pe * ve) / np.where(moving, speed_sq, 1.0), 0.0), 0.0)
+        return np.hypot(pn + vn * t, pe + ve * t), t
+
+    for _ in range(300):
+        full = tuple(rng.integers(1, 5, size=3))
+        args = [rng.normal(scale=10.0 ** rng.integers(-3, 4),
+                           size=tuple(n if rng.random() < 0.5 else 1 for n in full)) for _ in range(4)]
+        if rng.random() < 0.2:
+            args[2], args[3] = args[2] * 0.0, args[3] * 0.0          # no relative motion
+        for got, want in zip(dcpa_tcpa(*args), plain(*args)):
+            assert got.shape == want.shape
+            np.testing.assert_array_equal(got, want)
+    d, t = dcpa_tcpa(1000.0, 0.0, -5.0, 0.0)
+    assert isinstance(d, np.float64) and isinstance(t, np.float64) and (d, t) == (0.0, 200.0)

@@ -159,3 +159,34 @@ def test_situation_rejects_non_finite_and_ragged_input():
         TrackedSituation(0.0, 0.0, math.inf, 0.0, [], [], [], [])
     with pytest.raises(ValueError, match="target_speed"):
         TrackedSituation(0.0, 0.0, 6.0, 0.0, [1.0], [0.0], [-1.0], [0.0])
+
+
+def test_two_leg_cpa_computes_the_first_leg_once_per_delay_with_identical_results():
+    # cpa_after_delay computes the first leg once per distinct delay when the delay varies only
+    # along the own-strategy axis (the colregs action space: one delay per speed level); each
+    # element must be bit for bit what the direct broadcast gives.
+    from navgame.models.kinematics import velocity
+    from navgame.models.risk import _distinct_first_axis, cpa_after_delay
+    rng = np.random.default_rng(7)
+    s = strategy_set("colregs")
+    own_v = velocity(6.0 * s.own_speed_factors[:, None, None], s.own_alterations[:, None, None])
+    target_v = velocity(rng.uniform(2, 9, 14)[None, :, None] * s.target_speed_factors[None, None, :],
+                        rng.uniform(0, 2 * math.pi, 14)[None, :, None] + s.target_alterations[None, None, :])
+    rel_n, rel_e = (rng.uniform(-9000, 9000, 14)[None, :, None] for _ in range(2))
+    v_now = velocity(6.0, 0.3)
+    delay = 30.0 + np.abs(6.0 * s.own_speed_factors - 6.0)[:, None, None] / (2 * 0.0123)
+    delays, rows = _distinct_first_axis(delay, rel_n, rel_e, target_v[0], target_v[1])
+    assert rows is not None and delays.shape == (5, 1, 1)            # 65 rows, 5 speed levels
+    np.testing.assert_array_equal(delays[rows], delay)
+    got = cpa_after_delay(rel_n, rel_e, v_now, own_v, target_v, delay)
+    # the direct broadcast: the delay as a full (I, K, J) array has no repeated first-axis rows
+    full = np.broadcast_to(delay, got[0].shape).copy()
+    full[:, 0, 0] += np.arange(full.shape[0]) * 0.0                   # same values, new array
+    assert _distinct_first_axis(full, rel_n, rel_e, target_v[0], target_v[1])[1] is None
+    direct = cpa_after_delay(rel_n, rel_e, v_now, own_v, target_v, full)
+    for a, b in zip(got, direct):
+        assert a.shape == b.shape == (65, 14, 39)
+        np.testing.assert_array_equal(a, b)
+    # a delay that varies along another axis than the first is computed directly
+    assert _distinct_first_axis(np.ones((3, 2, 1)), rel_n)[1] is None
+    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((3, 1, 1)))[1] is None
