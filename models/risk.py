@@ -222,7 +222,9 @@ def _distinct_first_axis(advance: np.ndarray, *first_leg_inputs):
     ``(advance, None)`` otherwise (compute the first leg directly)."""
     if advance.ndim == 0 or advance.shape[0] < 2 or any(n != 1 for n in advance.shape[1:]):
         return advance, None
-    if any(np.ndim(x) >= advance.ndim and np.shape(x)[-advance.ndim] != 1 for x in first_leg_inputs):
+    # an input with more axes would put its own axes first in the broadcast result
+    if any(np.ndim(x) > advance.ndim or (np.ndim(x) == advance.ndim and np.shape(x)[0] != 1)
+           for x in first_leg_inputs):
         return advance, None
     delays, rows = np.unique(advance.reshape(advance.shape[0]), return_inverse=True)
     if delays.size == advance.shape[0]:

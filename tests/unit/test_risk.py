@@ -190,3 +190,5 @@ def test_two_leg_cpa_computes_the_first_leg_once_per_delay_with_identical_result
     # a delay that varies along another axis than the first is computed directly
     assert _distinct_first_axis(np.ones((3, 2, 1)), rel_n)[1] is None
     assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((3, 1, 1)))[1] is None
+    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((2, 1, 1, 1)))[1] is None   # more axes
+    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((1, 4, 2)))[1] is not None
