@@ -59,6 +59,20 @@ def dcpa_tcpa(rel_north, rel_east, rel_vnorth, rel_veast):
     return np.hypot(cpa_north, cpa_east, out=cpa_north)[()], tcpa[()]
 
 
+def closest_within(rel_north, rel_east, rel_vnorth, rel_veast, duration):
+    """Smallest distance (m) over ``[0, duration]`` (s) of a constant relative motion, and its
+    time: the CPA when it comes within ``duration``, else the distance at ``duration``
+    (``t = min(TCPA, duration)``, ``|p + v t|``). Arguments broadcast.
+
+    >>> d, t = closest_within(1000.0, 0.0, -5.0, 0.0, 120.0)
+    >>> float(d), float(t)
+    (400.0, 120.0)
+    """
+    _, tcpa = dcpa_tcpa(rel_north, rel_east, rel_vnorth, rel_veast)
+    time = np.minimum(tcpa, duration)
+    return np.hypot(rel_north + rel_vnorth * time, rel_east + rel_veast * time), time
+
+
 def relative_motion(own_north, own_east, own_speed, own_course,
                     target_north, target_east, target_speed, target_course):
     """Relative position and velocity ``(p_n, p_e, v_n, v_e)`` of targets seen from the own ship."""

@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .kinematics import dcpa_tcpa, velocity
+from .kinematics import closest_within, dcpa_tcpa, velocity
 from .hull import IMO_STOPPING_DECELERATION
 from .risk import TrackedSituation, cpa_after_delay, own_speed_lag
 from .strategies import StrategySet
@@ -88,10 +88,7 @@ def _count(rows, s, near, rel_n, rel_e, speed, own_n, own_e, tgt_n, tgt_e, j0, s
     vi_n, vi_e = own_n[rows], own_e[rows]                                            # (R,)
     # first leg, [0, reaction]: own on i, target k on j
     w_n, w_e = tgt_n[None] - vi_n[:, None, None], tgt_e[None] - vi_e[:, None, None]   # (R,K,J)
-    _, t_first = dcpa_tcpa(rel_n[None, :, None], rel_e[None, :, None], w_n, w_e)
-    t_first = np.minimum(t_first, reaction)
-    first_ok = np.hypot(rel_n[None, :, None] + w_n * t_first,
-                        rel_e[None, :, None] + w_e * t_first) >= safe_distance
+    first_ok = closest_within(rel_n[None, :, None], rel_e[None, :, None], w_n, w_e, reaction)[0] >= safe_distance
     # where the own ship is at `reaction`: at speed i after its equivalent speed-change delay
     early = np.minimum(own_speed_lag(speed[rows], s.own_speed, rate), reaction)
     now_n, now_e = velocity(s.own_speed, s.own_course)

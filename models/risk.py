@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import dcpa_tcpa, velocity
+from .kinematics import closest_within, dcpa_tcpa, velocity
 from .strategies import StrategySet
 
 #: Floor of the bracket of eq. (6), so that a collision now (DCPA = TCPA = D_k = 0) gives a
@@ -197,10 +197,11 @@ def cpa_after_delay(rel_north, rel_east, own_v_now, own_v_new, target_v, advance
     """
     v1n, v1e = target_v[0] - own_v_now[0], target_v[1] - own_v_now[1]
     advance = np.asarray(advance_time, float)
-    delays, rows = _distinct_first_axis(advance, rel_north, rel_east, v1n, v1e)
-    if rows is None:
+    distinct = _distinct_first_axis(advance, rel_north, rel_east, v1n, v1e)
+    if distinct is None:
         d1, t1, pa_n, pa_e = _first_leg(rel_north, rel_east, v1n, v1e, advance)
     else:
+        delays, rows = distinct
         d1, t1, pa_n, pa_e = (leg[rows] for leg in _first_leg(rel_north, rel_east, v1n, v1e, delays))
     d2, t2 = dcpa_tcpa(pa_n, pa_e, target_v[0] - own_v_new[0], target_v[1] - own_v_new[1])
     first = d1 < d2
@@ -210,25 +211,23 @@ def cpa_after_delay(rel_north, rel_east, own_v_now, own_v_new, target_v, advance
 def _first_leg(rel_north, rel_east, v1n, v1e, advance):
     """Minimum distance and its time over ``[0, t_a]`` on the present velocities, and the
     relative position at ``t_a``: ``(d1, t1, p_n(t_a), p_e(t_a))``."""
-    _, t_free = dcpa_tcpa(rel_north, rel_east, v1n, v1e)
-    t1 = np.minimum(t_free, advance)
-    d1 = np.hypot(rel_north + v1n * t1, rel_east + v1e * t1)
+    d1, t1 = closest_within(rel_north, rel_east, v1n, v1e, advance)
     return d1, t1, rel_north + v1n * advance, rel_east + v1e * advance
 
 
 def _distinct_first_axis(advance: np.ndarray, *first_leg_inputs):
     """``(delays, rows)`` with ``advance == delays[rows]`` along axis 0 when ``advance`` varies
     on its first axis only, the other first-leg inputs do not vary there, and values repeat;
-    ``(advance, None)`` otherwise (compute the first leg directly)."""
+    None otherwise (compute the first leg directly)."""
     if advance.ndim == 0 or advance.shape[0] < 2 or any(n != 1 for n in advance.shape[1:]):
-        return advance, None
+        return None
     # an input with more axes would put its own axes first in the broadcast result
     if any(np.ndim(x) > advance.ndim or (np.ndim(x) == advance.ndim and np.shape(x)[0] != 1)
            for x in first_leg_inputs):
-        return advance, None
+        return None
     delays, rows = np.unique(advance.reshape(advance.shape[0]), return_inverse=True)
     if delays.size == advance.shape[0]:
-        return advance, None
+        return None
     return delays.reshape((-1,) + advance.shape[1:]), rows.reshape(-1)
 
 

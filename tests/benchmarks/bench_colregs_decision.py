@@ -16,7 +16,7 @@ game of the 14 targets is 65 x 546. For each decision it times, in one run,
 
 checks that the three values agree, and prints medians and ratios. With ``--baseline REV`` it
 instead times the whole decision of this code and of git revision REV's models alternately
-(three rounds each, :func:`bench_decision.baseline_latency`) and prints the ratios: on this
+(three rounds each, :func:`bench_decision._compare`) and prints the ratios: on this
 shared machine only times taken in one run compare.
 """
 from __future__ import annotations
@@ -29,7 +29,7 @@ import nashpy
 import numpy as np
 from scipy.optimize import linprog
 
-from bench_decision import OWN_SPEED, baseline_latency, best_time, table1_situation
+from bench_decision import OWN_SPEED, _compare, best_time, table1_situation
 from navgame.models.game import (ControllerParameters, decide, dominated_columns,
                                  solve_matrix_game)
 from navgame.models.risk import risk_matrix
@@ -72,13 +72,8 @@ def latency(decisions: int, repeats: int) -> float:
 
 def compare(revision: str, decisions: int, repeats: int, rounds: int = 3) -> None:
     """The whole decision's median of this code against ``revision``'s, alternating."""
-    now, before = [], []
-    for _ in range(rounds):
-        now.append(latency(decisions, repeats))
-        before.append(baseline_latency(revision, decisions, repeats, "latency", "bench_colregs_decision"))
-    print(f"whole G decision, rules = colregs, Table 1, {decisions} decisions (median ms): this code "
-          f"{', '.join(f'{x:.3f}' for x in now)}; {revision} {', '.join(f'{x:.3f}' for x in before)}; "
-          f"{revision} / this code per round {', '.join(f'{b / a:.2f}' for a, b in zip(now, before))}")
+    _compare(revision, decisions, repeats, rounds, "decide, median", latency, "bench_colregs_decision",
+             "Table 1, rules = colregs, action space 'colregs', G")
 
 
 def run(decisions: int, repeats: int) -> dict:

@@ -183,13 +183,16 @@ def compare(revision: str, decisions: int, repeats: int, rounds: int = 3) -> Non
         _compare(revision, decisions, repeats, rounds, label, function)
 
 
-def _compare(revision, decisions, repeats, rounds, label, function) -> None:
+def _compare(revision, decisions, repeats, rounds, label, function, module: str = "bench_decision",
+             situations: str = "Table 1 set E, G") -> None:
+    """``function`` (of the benchmark ``module``) of this code against ``revision``'s,
+    alternating ``rounds`` times, printed with ``label`` and ``situations``."""
     now, before = [], []
     for _ in range(rounds):
         now.append(function(decisions, repeats))
-        before.append(baseline_latency(revision, decisions, repeats, function.__name__))
+        before.append(baseline_latency(revision, decisions, repeats, function.__name__, module))
     ratios = [a / b for a, b in zip(now, before)]
-    print(f"decision latency ({label}), Table 1 set E, G, {decisions} decisions: this code "
+    print(f"decision latency ({label}), {situations}, {decisions} decisions: this code "
           f"{min(now):.3f} ms (runs {', '.join(f'{x:.3f}' for x in now)}), {revision} "
           f"{min(before):.3f} ms (runs {', '.join(f'{x:.3f}' for x in before)}); "
           f"ratio of the minima {min(now) / min(before):.3f}, per round "

@@ -176,19 +176,19 @@ def test_two_leg_cpa_computes_the_first_leg_once_per_delay_with_identical_result
     v_now = velocity(6.0, 0.3)
     delay = 30.0 + np.abs(6.0 * s.own_speed_factors - 6.0)[:, None, None] / (2 * 0.0123)
     delays, rows = _distinct_first_axis(delay, rel_n, rel_e, target_v[0], target_v[1])
-    assert rows is not None and delays.shape == (5, 1, 1)            # 65 rows, 5 speed levels
+    assert delays.shape == (5, 1, 1)            # 65 rows, 5 speed levels
     np.testing.assert_array_equal(delays[rows], delay)
     got = cpa_after_delay(rel_n, rel_e, v_now, own_v, target_v, delay)
     # the direct broadcast: the delay as a full (I, K, J) array has no repeated first-axis rows
     full = np.broadcast_to(delay, got[0].shape).copy()
     full[:, 0, 0] += np.arange(full.shape[0]) * 0.0                   # same values, new array
-    assert _distinct_first_axis(full, rel_n, rel_e, target_v[0], target_v[1])[1] is None
+    assert _distinct_first_axis(full, rel_n, rel_e, target_v[0], target_v[1]) is None
     direct = cpa_after_delay(rel_n, rel_e, v_now, own_v, target_v, full)
     for a, b in zip(got, direct):
         assert a.shape == b.shape == (65, 14, 39)
         np.testing.assert_array_equal(a, b)
     # a delay that varies along another axis than the first is computed directly
-    assert _distinct_first_axis(np.ones((3, 2, 1)), rel_n)[1] is None
-    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((3, 1, 1)))[1] is None
-    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((2, 1, 1, 1)))[1] is None   # more axes
-    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((1, 4, 2)))[1] is not None
+    assert _distinct_first_axis(np.ones((3, 2, 1)), rel_n) is None
+    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((3, 1, 1))) is None
+    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((2, 1, 1, 1))) is None   # more axes
+    assert _distinct_first_axis(np.ones((3, 1, 1)), np.ones((1, 4, 2))) is not None
